@@ -1,0 +1,4 @@
+# pixel_to_ground: where a clicked image pixel lies on the floor (pinhole model).
+# Camera pose comes from catkin_ws_config/robot.yaml (camera/mast_height, camera/tilt_deg)
+# unless tf gives it; these are the node's own values.
+frame_id: base_footprint     # frame of the published ground point

@@ -1,0 +1,1 @@
+"""Small pieces shared by several modules: camera model, configuration, errors."""

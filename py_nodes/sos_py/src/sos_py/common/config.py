@@ -1,0 +1,34 @@
+"""Load the workspace's YAML parameter files so benchmarks see the same values as launch files."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import yaml
+
+
+def workspace_root() -> Path:
+    """The catkin workspace root (the repository): $SOS_ROOT, else found from this file."""
+    env = os.environ.get("SOS_ROOT")
+    if env:
+        return Path(env)
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "catkin_ws_config").is_dir() and (parent / "sos").exists():
+            return parent
+    raise RuntimeError("cannot find the sos workspace root; set SOS_ROOT")
+
+
+def load_yaml(name: str) -> dict:
+    """Load ``catkin_ws_config/<name>`` (e.g. ``robot.yaml``) as a dict."""
+    path = workspace_root() / "catkin_ws_config" / name
+    try:
+        with open(path) as f:
+            data = yaml.safe_load(f) or {}
+    except OSError as e:
+        raise RuntimeError(f"cannot read parameter file {path}: {e.strerror}") from e
+    except yaml.YAMLError as e:
+        raise RuntimeError(f"parameter file {path} is not valid YAML: {e}") from e
+    if not isinstance(data, dict):
+        raise RuntimeError(f"parameter file {path} must hold a mapping")
+    return data

@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>sos_bringup</name>
+  <version>0.1.0</version>
+  <description>Launch files, rviz configurations, the robot description and whole-stack
+    rostests of sos (small object search) for the simulator and the real TurtleBot 2 + Kinect.</description>
+  <maintainer email="sos@example.org">sos developers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>sos_msgs</exec_depend>
+  <exec_depend>sos_py</exec_depend>
+  <exec_depend>sos_cpp</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>
+</package>

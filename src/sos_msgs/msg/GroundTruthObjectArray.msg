@@ -1,0 +1,2 @@
+Header header
+GroundTruthObject[] objects

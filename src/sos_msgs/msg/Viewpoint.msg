@@ -1,0 +1,8 @@
+# A viewpoint sampled from a CVOP, with its approach trajectory (001 III-D).
+uint32 id
+uint32[] object_ids                # blobs seen from here (more than one where CVOPs intersect)
+geometry_msgs/Pose pose            # start of the approach, in the map frame
+float32 potential                  # CVOP value at the start
+float32 success_probability        # chance node probability (001 eq. 6-7)
+float32 path_length_m              # control length from the robot on the occupancy grid
+nav_msgs/Path approach             # trajectory along which frames are registered
