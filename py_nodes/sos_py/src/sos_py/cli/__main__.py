@@ -10,6 +10,7 @@ import sys
 
 # (verb, name or None) -> (module, one-line help)
 COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
+    ("demo", None): ("sos_py.mission.demo", "a search mission in simulation; report, path picture and bag in out/<run>/"),
     ("sim", None): ("sos_py.sim.cli", "render an arena: camera view at a distance and a labelled top view (PNG)"),
     ("segment", None): ("sos_py.floor.cli", "find floor objects in FRAME1 FRAME2 and write JSON (and an overlay)"),
     ("clusters", None): ("sos_py.near.cli", "plane + Euclidean clusters of a PCD file (C++/PCL) as JSON"),
@@ -35,7 +36,6 @@ def usage() -> str:
     lines = ["usage: ./sos COMMAND [ARGS]", "",
              "  setup                     install Debian/PyPI dependencies and build (idempotent)",
              "  test                      run every test (pytest, gtest, rostest, lint)",
-             "  demo                      run a search mission in simulation",
              "  help                      this list"]
     for (verb, name), (_, text) in COMMANDS.items():
         cmd = f"{verb} {name}" if name else verb
