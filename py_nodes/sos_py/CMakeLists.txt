@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.10)
 project(sos_py)
 
 set(PKG_DEPS rospy std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
-  actionlib actionlib_msgs move_base_msgs tf2_ros sos_msgs)
+  actionlib actionlib_msgs move_base_msgs rosgraph_msgs tf2_ros sos_msgs)
 find_package(catkin REQUIRED COMPONENTS ${PKG_DEPS})
 
 catkin_python_setup()
@@ -16,6 +16,7 @@ catkin_package(CATKIN_DEPENDS ${PKG_DEPS})
 
 catkin_install_python(PROGRAMS
   nodes/pixel_to_ground
+  nodes/simulator
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

@@ -19,6 +19,7 @@
   <depend>actionlib</depend>
   <depend>actionlib_msgs</depend>
   <depend>move_base_msgs</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>sos_msgs</depend>
   <exec_depend>python3-numpy</exec_depend>

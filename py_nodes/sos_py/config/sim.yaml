@@ -1,0 +1,24 @@
+# simulator: PyBullet TurtleBot 2 + Kinect (sos_py/sim). Robot size, speed limits and the camera
+# pose come from catkin_ws_config/robot.yaml, the Kinect model from kinect.yaml; these are the
+# simulator's own values. Loaded into the node's private namespace by launch/sim.launch.
+rate: 10.0                 # Hz of simulated time: one rendered frame (and one /clock tick) per 1/rate s [1, 30]
+lockstep: true             # true: simulated time advances only when a frame is rendered and published
+                           # (runs as fast as rendering allows); false: paced to real time
+real_time_factor: 1.0      # with lockstep false: simulated seconds per wall second [0.05, 10]
+lockstep_wait_for: ""      # optional topic (any type): before each frame, wait for one message on it
+lockstep_timeout: 5.0      # s (wall) to wait on lockstep_wait_for before rendering anyway [0.01, 600]
+cmd_vel_timeout: 0.6       # s (simulated): the base stops when no cmd_vel came for this long [0.05, 10]
+publish_points: true       # publish camera/depth_registered/points (costs ~10 ms a frame)
+ground_truth_segmentation: true   # publish sim_ground_truth/segmentation (object ids, 32SC1)
+noise_seed: 0              # seed of the depth and odometry noise
+odom:                      # wheel-odometry error (fixed biases and random walks)
+  linear_scale: 0.01       # fractional bias of travelled distance [-0.2, 0.2]
+  angular_scale: 0.02      # fractional bias of turned angle [-0.2, 0.2]
+  linear_sigma: 0.01       # m per sqrt(m) travelled [0, 0.5]
+  angular_sigma: 0.01      # rad per sqrt(rad) turned [0, 0.5]
+  yaw_drift: 0.002         # rad per m travelled [-0.1, 0.1]
+frames:
+  odom: odom
+  base: base_footprint
+  camera: camera_rgb_optical_frame
+  world: world             # frame of the ground truth (= odom at start); not in tf

@@ -1,0 +1,44 @@
+"""Read fixed-joint chains from a plain URDF, to check the robot description against robot.yaml."""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+
+def _rpy(r: float, p: float, y: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y),
+                              math.sin(y))
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def link_transform(urdf_xml: str, root: str, link: str) -> np.ndarray:
+    """4x4 pose of ``link`` in ``root`` at zero joint angles (ValueError if not connected)."""
+    try:
+        robot = ET.fromstring(urdf_xml)
+    except ET.ParseError as e:
+        raise ValueError(f"robot description is not valid XML: {e}") from None
+    joints = {}
+    for j in robot.findall("joint"):
+        child, parent = j.find("child"), j.find("parent")
+        if child is not None and parent is not None:
+            joints[child.get("link")] = j
+    T = np.eye(4)
+    cur = link
+    while cur != root:
+        j = joints.get(cur)
+        if j is None:
+            raise ValueError(f"link '{link}' is not below '{root}' in the robot description")
+        o = j.find("origin")
+        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        A = np.eye(4)
+        A[:3, :3] = _rpy(*rpy)
+        A[:3, 3] = xyz
+        T = A @ T
+        cur = j.find("parent").get("link")
+    return T
