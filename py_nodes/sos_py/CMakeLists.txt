@@ -16,6 +16,7 @@ catkin_package(CATKIN_DEPENDS ${PKG_DEPS})
 
 catkin_install_python(PROGRAMS
   nodes/pixel_to_ground
+  nodes/planner
   nodes/simulator
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
