@@ -1,0 +1,1 @@
+"""Navigation on the projected occupancy grid: inflation, global paths, pure pursuit, frontiers."""
