@@ -11,5 +11,5 @@ uint32 n_depth_points              # C_s of the papers: valid depth returns on t
 geometry_msgs/PoseWithCovariance ground_pose  # position on the floor, covariance grows with distance
 float32 distance_m                 # from the camera
 geometry_msgs/Vector3 size         # estimated extent in metres (width, depth, height)
-string feature_type                # appearance descriptor of `features` (e.g. "hu_rgb82", "default")
+string feature_type                # descriptor of `features` ("chroma_shape", "hu_rgb82"), empty = none
 float32[] features

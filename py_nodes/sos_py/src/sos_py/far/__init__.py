@@ -1,0 +1,1 @@
+"""Guess from far: appearance features, per-object GMMs, pose from far, existential-probability belief."""
