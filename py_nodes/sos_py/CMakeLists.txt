@@ -16,6 +16,7 @@ catkin_package(CATKIN_DEPENDS ${PKG_DEPS})
 
 catkin_install_python(PROGRAMS
   nodes/far_guess
+  nodes/floor_segmenter
   nodes/navigator
   nodes/pixel_to_ground
   nodes/planner

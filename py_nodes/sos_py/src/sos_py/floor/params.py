@@ -1,0 +1,128 @@
+"""Floor segmenter parameters: one dataclass, filled from ``config/floor.yaml`` (the single source)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import yaml
+
+CONFIG = Path(__file__).resolve().parents[3] / "config" / "floor.yaml"
+
+
+@dataclass
+class FloorParams:
+    # superpixels
+    superpixels_method: str = "slic"
+    superpixels_scale: float = 0.75
+    superpixels_region_size: int = 12
+    superpixels_far_region_size: int = 7
+    superpixels_far_range_m: float = 3.5
+    superpixels_iterations: int = 3
+    superpixels_ruler: float = 12.0
+    superpixels_horizon_margin_px: int = 12
+    # tracks
+    tracks_max_corners: int = 600
+    tracks_quality: float = 0.005
+    tracks_min_distance_px: int = 7
+    tracks_window_px: int = 15
+    tracks_levels: int = 3
+    tracks_min_tracks: int = 15
+    tracks_min_cells: int = 5
+    tracks_ransac_px: float = 1.5
+    tracks_gate_px: float = 4.0
+    tracks_prediction_ok_px: float = 0.3
+    tracks_min_motion_px: float = 0.5
+    tracks_min_baseline_m: float = 0.02
+    tracks_fallback_floor_fraction: float = 0.6
+    # residual and MRF
+    residual_mode: str = "photometric"
+    residual_grid_step_px: int = 4
+    residual_grid_window_px: int = 11
+    residual_grid_min_eig: float = 0.3
+    residual_quantile: float = 0.75
+    residual_blur_sigma_px: float = 1.0
+    residual_grad_floor: float = 4.0
+    residual_min_texture: float = 4.0
+    residual_track_weight: float = 0.3
+    residual_min_height_m: float = 0.01
+    residual_nominal_height_m: float = 0.5
+    mrf_tau: float = 3.0
+    mrf_sigma_min_px: float = 0.03
+    mrf_band_superpixels: int = 120
+    mrf_lambda: float = 0.6
+    mrf_contrast: float = 1.5
+    appearance_weight: float = 1.0
+    appearance_tau: float = 6.0
+    appearance_min_spread: float = 2.0
+    # blobs
+    blobs_min_area_px: int = 6
+    blobs_max_width_m: float = 0.6
+    blobs_max_count: int = 25
+    blobs_max_nonfloor_fraction: float = 0.35
+    blobs_min_peak_sigma: float = 3.3
+    blobs_max_range_m: float = 8.0
+    blobs_min_appearance: float = 3.0
+    blobs_refine_novelty: float = 2.5
+    blobs_split_tall: bool = False
+    blobs_close_px: int = 2
+    blobs_max_height_m: float = 0.5
+    blobs_min_floor_behind: float = 0.5
+    blobs_max_behind_change: float = 4.0
+    blobs_behind_check_range_m: float = 4.0
+    blobs_reject_flat_in_depth: bool = True
+    blobs_flat_check_range_m: float = 1.5
+    blobs_parallax_only_sigma: float = 10.0
+    blobs_parallax_only_range_m: float = 3.0
+    blobs_flat_parallax_range_m: float = 0.0
+    blobs_min_near_parallax: float = 1.5
+    # localisation
+    localization_pixel_sigma_px: float = 1.0
+    localization_tilt_sigma_deg: float = 0.5
+    localization_depth_max_m: float = 4.0
+    localization_depth_min_points: int = 5
+    localization_depth_check_sigma: float = 3.0
+    # tracker
+    tracker_gate_m: float = 0.35
+    tracker_gate_fraction: float = 0.08
+    tracker_min_hits: int = 2
+    tracker_max_misses: int = 10
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "FloorParams":
+        """From a nested mapping ``{group: {name: value}}`` or flat ``group/name`` keys."""
+        flat = {}
+        for k, v in (d or {}).items():
+            if isinstance(v, dict):
+                for k2, v2 in v.items():
+                    flat[f"{k}_{k2}"] = v2
+            else:
+                flat[k.replace("/", "_")] = v
+        known = {f.name: f for f in fields(cls)}
+        unknown = sorted(set(flat) - set(known))
+        if unknown:
+            raise ValueError(f"unknown floor parameter(s): {', '.join(unknown)}")
+        out = cls()
+        for k, v in flat.items():
+            default = getattr(out, k)
+            try:
+                if isinstance(default, bool) and isinstance(v, str):
+                    v = {"true": True, "false": False}.get(v.lower(), v)
+                    if isinstance(v, str):
+                        raise ValueError(v)
+                setattr(out, k, type(default)(v))
+            except (TypeError, ValueError) as e:
+                raise ValueError(f"floor parameter {k}: expected {type(default).__name__}, "
+                                 f"got {v!r}") from e
+        return out
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> "FloorParams":
+        path = Path(path) if path else CONFIG
+        try:
+            with open(path) as f:
+                data = yaml.safe_load(f) or {}
+        except OSError as e:
+            raise ValueError(f"cannot read floor parameters {path}: {e.strerror}") from e
+        except yaml.YAMLError as e:
+            raise ValueError(f"floor parameters {path} are not valid YAML: {e}") from e
+        return cls.from_dict(data.get("floor", data))

@@ -1,0 +1,158 @@
+"""Floor segmentation end to end on frames of our own ray-cast renderer (no simulator needed).
+
+Two views of a textured floor with small boxes, the robot driving 0.3 m forward between them:
+the boxes must be found and located, the bare floor must stay free of blobs, and bad input
+(sizes, grey, texture-less floor, no motion) must give a diagnostic and no blobs.
+"""
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from sos_py.common.camera import PinholeCamera, optical_from_base
+from sos_py.floor import cli
+from sos_py.floor.baseline import depth_clusters
+from sos_py.floor.evaluate import score_frame
+from sos_py.floor.overlay import draw_overlay
+from sos_py.floor.params import FloorParams
+from sos_py.floor.segmenter import FloorSegmenter
+from sos_py.floor.synthetic import Box, Scene, camera_pose, render
+
+CAM = PinholeCamera()
+T_BO = optical_from_base(0.45, 10.0)
+BOXES = [Box(1.6, 0.35, 0.07, 0.06, (200, 40, 40)), Box(2.2, -0.45, 0.08, 0.08, (40, 70, 200)),
+         Box(2.8, 0.6, 0.05, 0.04, (40, 160, 60)), Box(3.3, -0.2, 0.08, 0.07, (230, 200, 40)),
+         Box(4.2, 0.5, 0.08, 0.08, (180, 60, 180))]
+
+
+def _pair(scene, baseline=0.3, supersample=2):
+    T1 = camera_pose(-baseline, 0.0, 0.0, 0.45, 10.0)
+    T2 = camera_pose(0.0, 0.0, 0.0, 0.45, 10.0)
+    a, _, _ = render(scene, CAM, T1, supersample)
+    b, depth, ids = render(scene, CAM, T2, supersample)
+    return a, b, depth, ids, np.linalg.inv(T2) @ T1
+
+
+@pytest.fixture(scope="module")
+def boxes_pair():
+    return _pair(Scene(boxes=BOXES, wall_x=7.5, texture_seed=4))
+
+
+@pytest.fixture(scope="module")
+def seg():
+    return FloorSegmenter(FloorParams.load(), CAM)
+
+
+def _score(res, ids):
+    truth = {k: np.array([b.x, b.y]) for k, b in enumerate(BOXES, start=1)}
+    return score_frame([(o.bbox, o.mask) for o in res.objects], [o.ground_xy for o in res.objects],
+                       ids, truth)
+
+
+def test_boxes_are_found_and_located_with_odometry(boxes_pair, seg):
+    a, b, depth, ids, T21 = boxes_pair
+    res = seg.segment(a, b, T21, T_BO)
+    assert res.diagnostic == ""
+    sc = _score(res, ids)
+    found = [s for s in sc.objects if s.detected]
+    assert len(found) >= 4, [(s.obj_id, s.detected) for s in sc.objects]
+    assert sc.false_positives <= 1
+    for s in found:
+        dist = np.hypot(BOXES[s.obj_id - 1].x, BOXES[s.obj_id - 1].y)
+        assert s.loc_error_m is not None and s.loc_error_m <= 0.05 * dist + 0.03, (s, dist)
+    # the overlay draws without error and has the image's shape
+    assert draw_overlay(b, res).shape == b.shape
+
+
+def test_tracks_alone_with_known_mount_find_the_near_boxes(boxes_pair, seg):
+    a, b, depth, ids, _ = boxes_pair
+    res = seg.segment(a, b, None, T_BO)
+    assert res.diagnostic == "" and res.H_source == "tracks+mount"
+    sc = _score(res, ids)
+    assert sum(s.detected for s in sc.objects[:3]) >= 2
+    assert sc.false_positives <= 1
+
+
+def test_depth_refines_position_where_valid(boxes_pair, seg):
+    a, b, depth, ids, T21 = boxes_pair
+    res = seg.segment(a, b, T21, T_BO, depth)
+    near = [o for o in res.objects if o.distance_m is not None and o.distance_m < 3.5]
+    assert near and all(o.from_depth and o.n_depth_points > 5 for o in near)
+    assert all(o.depth_agrees is not False for o in near)
+
+
+def test_depth_baseline_finds_boxes_within_depth_range(boxes_pair):
+    _, _, depth, ids, _ = boxes_pair
+    d = depth.copy()
+    d[d > 4.5] = np.nan                          # the Kinect's range
+    cl = depth_clusters(d, CAM, T_BO)
+    truth = {k: np.array([bx.x, bx.y]) for k, bx in enumerate(BOXES, start=1)}
+    sc = score_frame([(c.bbox, c.mask) for c in cl], [c.ground_xy for c in cl], ids, truth)
+    assert all(s.detected for s in sc.objects if BOXES[s.obj_id - 1].x < 3.5)
+    assert sc.false_positives == 0
+
+
+def test_bare_floor_and_a_wall_give_no_wall_of_blobs(seg):
+    a, b, _, _, T21 = _pair(Scene(boxes=[], wall_x=5.0, texture_seed=9))
+    res = seg.segment(a, b, T21, T_BO)
+    assert len(res.objects) <= 1
+
+
+@pytest.mark.parametrize("case", ["sizes", "grey", "textureless", "no_motion", "empty"])
+def test_bad_input_gives_a_diagnostic_and_no_blobs(boxes_pair, seg, case):
+    a, b, _, _, T21 = boxes_pair
+    if case == "sizes":
+        args = (a, cv2.resize(b, (320, 240)), T21, T_BO)
+    elif case == "grey":
+        args = (cv2.cvtColor(a, cv2.COLOR_RGB2GRAY), cv2.cvtColor(b, cv2.COLOR_RGB2GRAY), T21, T_BO)
+    elif case == "textureless":
+        flat = Scene(boxes=BOXES[:2], texture_contrast=0.0)
+        fa, fb, _, _, T = _pair(flat, supersample=1)
+        args = (fa, fb, T, T_BO)
+    elif case == "no_motion":
+        args = (b, b.copy(), None, None)
+    else:
+        args = (np.zeros((0, 0, 3), np.uint8), b, None, None)
+    res = seg.segment(*args)
+    assert res.objects == []
+    assert res.diagnostic, case
+
+
+def test_odometry_without_motion_is_reported(boxes_pair, seg):
+    _, b, _, _, _ = boxes_pair
+    res = seg.segment(b, b.copy(), np.eye(4), T_BO)
+    assert res.objects == [] and "no motion" in res.diagnostic
+
+
+def test_cli_writes_exactly_the_issue_json(boxes_pair, tmp_path, capsys):
+    a, b, _, _, _ = boxes_pair
+    f1, f2 = tmp_path / "f1.png", tmp_path / "f2.png"
+    cv2.imwrite(str(f1), a[:, :, ::-1])
+    cv2.imwrite(str(f2), b[:, :, ::-1])
+    out, ov = tmp_path / "o.json", tmp_path / "o.png"
+    rc = cli.main([str(f1), str(f2), "--height", "0.45", "--tilt", "10", "--json", str(out),
+                   "--overlay", str(ov)])
+    assert rc == 0
+    data = json.loads(out.read_text())
+    assert set(data) == {"objects", "ms"} and data["objects"]
+    for o in data["objects"]:
+        assert set(o) == {"bbox", "area_px", "ground_xy"}
+        assert len(o["bbox"]) == 4 and o["area_px"] > 0 and len(o["ground_xy"]) == 2
+    assert cv2.imread(str(ov)).shape == (480, 640, 3)
+    # without a height: tracks only, no ground positions
+    rc = cli.main([str(f1), str(f2), "--json", str(out)])
+    assert rc == 0
+    assert all(o["ground_xy"] is None for o in json.loads(out.read_text())["objects"])
+
+
+def test_cli_rejects_bad_arguments_without_traceback(tmp_path, capsys):
+    out = tmp_path / "o.json"
+    assert cli.main(["/nonexistent1.png", "/nonexistent2.png", "--json", str(out)]) == 2
+    assert "cannot read" in capsys.readouterr().err
+    assert cli.main(["a.png", "b.png", "--height", "0.4", "--json", str(out)]) == 2
+    grey = tmp_path / "g.png"
+    cv2.imwrite(str(grey), np.full((480, 640), 128, np.uint8))
+    assert cli.main([str(grey), str(grey), "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["objects"] == []
+    assert "grey" in capsys.readouterr().err

@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""Tier 3: floor_segmenter on the simulator finds the objects ahead, where they are, with few extras.
+
+The robot drives 2 m straight into the room of arena seed 1; every FloorObjectArray is checked
+against sim_ground_truth/objects (world = odom at start, so odometry drift stays a few cm).
+"""
+import math
+import unittest
+
+import rospy
+import rostest
+from geometry_msgs.msg import Twist
+from sos_msgs.msg import FloorObjectArray, GroundTruthObjectArray
+
+
+class TestFloorSegmenter(unittest.TestCase):
+    def test_objects_found_and_located_against_ground_truth(self):
+        arrays, truth = [], []
+        rospy.Subscriber("floor_objects", FloorObjectArray, arrays.append)
+        rospy.Subscriber("sim_ground_truth/objects", GroundTruthObjectArray, lambda m: truth.append(m))
+        cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        t0 = rospy.Time.now()
+        deadline = rospy.Time.now() + rospy.Duration(200)
+        rate = rospy.Rate(10)
+        while rospy.Time.now() < deadline and not rospy.is_shutdown():
+            tw = Twist()
+            tw.linear.x = 0.2 if (rospy.Time.now() - t0).to_sec() < 10.0 else 0.0
+            cmd.publish(tw)
+            if (rospy.Time.now() - t0).to_sec() > 12.0 and len([a for a in arrays if a.objects]) >= 5:
+                break
+            rate.sleep()
+        cmd.publish(Twist())
+        self.assertTrue(truth, "no ground truth from the simulator")
+        with_objects = [a for a in arrays if a.objects]
+        self.assertGreaterEqual(len(with_objects), 2, f"too few detections: {[a.diagnostic for a in arrays]}")
+        gt = [(o.pose.position.x, o.pose.position.y) for o in truth[-1].objects]
+        matched, extra, total = 0, 0, 0
+        for a in with_objects:
+            self.assertEqual(a.header.frame_id, "odom")
+            for o in a.objects:
+                total += 1
+                self.assertTrue(o.has_ground_pose)
+                x, y = o.ground_pose.pose.position.x, o.ground_pose.pose.position.y
+                d = min(math.hypot(x - gx, y - gy) for gx, gy in gt)
+                if d <= 0.1 * max(o.distance_m, 1.0) + 0.15:
+                    matched += 1
+                else:
+                    extra += 1
+        self.assertGreater(total, 0)
+        rospy.loginfo("floor_segmenter test: %d arrays with objects, %d/%d objects matched ground truth",
+                      len(with_objects), matched, total)
+        # most published objects are real objects, located within ~10 % of their distance
+        self.assertGreaterEqual(matched / total, 0.75, f"{matched}/{total} matched")
+        self.assertLessEqual(extra / len(with_objects), 1.5, f"{extra} unmatched in {len(with_objects)} arrays")
+        ids = {o.id for a in with_objects for o in a.objects}
+        self.assertLessEqual(len(ids), len(gt) + 3, "ids are not stable across frames")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_floor_segmenter")
+    rostest.rosrun("sos_bringup", "floor_segmenter_sim", TestFloorSegmenter)
