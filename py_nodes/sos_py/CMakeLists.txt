@@ -21,6 +21,7 @@ catkin_install_python(PROGRAMS
   nodes/pixel_to_ground
   nodes/planner
   nodes/simulator
+  nodes/viewpoint_planner
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
