@@ -1,0 +1,13 @@
+#include "octomap_mapper_node.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "octomap_mapper");
+  try {
+    sos_cpp::OctomapMapperNode node{ros::NodeHandle(), ros::NodeHandle("~")};
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("octomap_mapper: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

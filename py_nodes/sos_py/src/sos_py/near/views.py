@@ -1,0 +1,129 @@
+"""Labelled PCD folders rendered by the simulator for training and benchmarking the near
+recognizer (002 III-C-1: objects seen from 0.75-2 m all around; 001 III-E: approach sequences).
+
+Layout (what ``sos_near_train`` / ``sos_near_bench`` read): ``ROOT/<class>/<view>.pcd`` for single
+frames and ``ROOT/<class>/<sequence>/frame_K.pcd`` for approach sequences. Each PCD is a crop of
+the Kinect frame around the object (with the floor around it) in the optical frame; VIEWPOINT
+holds the camera pose in the odometry frame.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .pcd import write_pcd
+
+
+@dataclass(frozen=True)
+class View:
+    class_name: str
+    distance: float     # m, horizontal camera-to-object
+    azimuth_deg: float  # in the object frame, 0 = its front
+    name: str
+
+
+def _sim():
+    """The simulator's object library and renderer (imported late: it loads PyBullet)."""
+    try:
+        from sos_py.sim.objects import LIBRARY
+        from sos_py.sim.world import render_object_view
+    except ImportError as e:  # the simulator is a sibling module; say what is missing
+        raise RuntimeError(f"the simulator (sos_py.sim) is not available: {e}") from e
+    return LIBRARY, render_object_view
+
+
+def library_classes() -> list[str]:
+    return sorted(_sim()[0])
+
+
+def crop_frame(frame, margin: float = 0.6, min_px: int = 24):
+    """Points and colours of the object's image box grown by ``margin`` (floor included), or
+    None when the object is not visible or has no depth."""
+    mask = frame.seg == 1
+    if mask.sum() < 5:
+        return None
+    rows, cols = np.nonzero(mask)
+    r0, r1, c0, c1 = rows.min(), rows.max(), cols.min(), cols.max()
+    gr = max(int((r1 - r0) * margin), min_px)
+    gc = max(int((c1 - c0) * margin), min_px)
+    H, W = mask.shape
+    r0, r1 = max(0, r0 - gr), min(H, r1 + gr + 1)
+    c0, c1 = max(0, c0 - gc), min(W, c1 + gc + 1)
+    xyz = frame.cloud()[r0:r1, c0:c1].reshape(-1, 3)
+    rgb = frame.rgb[r0:r1, c0:c1].reshape(-1, 3)
+    obj_depth = np.isfinite(frame.depth[mask]).sum()
+    if obj_depth < 5:
+        return None
+    return xyz, rgb
+
+
+def render_views(out_dir: Path, views: list[View], log=print) -> int:
+    """Render each view to ``out_dir/<class>/<name>.pcd``; returns how many were written."""
+    _, render = _sim()
+    written = 0
+    for i, v in enumerate(views):
+        path = Path(out_dir) / v.class_name / f"{v.name}.pcd"
+        if path.exists():
+            written += 1
+            continue
+        frame = render(v.class_name, v.distance, v.azimuth_deg)
+        crop = crop_frame(frame)
+        if crop is None:
+            continue
+        write_pcd(path, crop[0], crop[1], frame.T_world_optical)
+        written += 1
+        if log and (i + 1) % 100 == 0:
+            log(f"  rendered {i + 1}/{len(views)} views")
+    return written
+
+
+def sample_views(classes: list[str], n_per_class: int, rng: np.random.Generator,
+                 distances=(0.75, 2.0), prefix: str = "view") -> list[View]:
+    """Views all around each object at random distances in ``distances`` (m)."""
+    out = []
+    for c in classes:
+        az0 = rng.uniform(0, 360)
+        for k in range(n_per_class):
+            # stratified azimuths: every side is seen
+            az = (az0 + 360.0 * (k + rng.uniform(0, 1)) / n_per_class) % 360.0
+            d = rng.uniform(*distances)
+            out.append(View(c, float(d), float(az), f"{prefix}_{k:03d}_d{d:.2f}_a{az:05.1f}"))
+    return out
+
+
+def render_sequences(out_dir: Path, class_name: str, starts: list[tuple[float, float]],
+                     shift_deg: float, n_frames: int, rng: np.random.Generator,
+                     step_m: float = 0.05, odom_sigma=(0.01, 0.5)) -> int:
+    """Approach sequences: from each (distance, azimuth) start the robot moves ``step_m``
+    closer and ``shift_deg`` around the object per frame (001 III-E, Fig. 7). The stored pose
+    carries odometry drift (sigma m, deg per frame) that ICP has to correct."""
+    _, render = _sim()
+    written = 0
+    for s, (d0, az0) in enumerate(starts):
+        seq = Path(out_dir) / class_name / f"seq_{s:03d}_d{d0:.2f}_a{az0:05.1f}"
+        drift_xy = np.zeros(2)
+        drift_yaw = 0.0
+        for k in range(n_frames):
+            path = seq / f"frame_{k}.pcd"
+            d = max(0.6, d0 - step_m * k)
+            az = az0 + shift_deg * k
+            if k > 0:  # drawn whether or not the frame is cached: same noise on every run
+                drift_xy += rng.normal(0.0, odom_sigma[0], 2)
+                drift_yaw += math.radians(rng.normal(0.0, odom_sigma[1]))
+            if path.exists():
+                written += 1
+                continue
+            frame = render(class_name, d, az)
+            crop = crop_frame(frame)
+            if crop is None:
+                continue
+            T = np.asarray(frame.T_world_optical, dtype=float).copy()
+            c, s_ = math.cos(drift_yaw), math.sin(drift_yaw)
+            D = np.array([[c, -s_, 0, drift_xy[0]], [s_, c, 0, drift_xy[1]], [0, 0, 1, 0],
+                          [0, 0, 0, 1.0]])
+            write_pcd(path, crop[0], crop[1], D @ T)
+            written += 1
+    return written
