@@ -17,11 +17,9 @@ set_target_properties(sos_map PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_executable(octomap_mapper_tool ${SOS_MAP_DIR}/nodes/octomap_mapper_tool.cpp)
 target_link_libraries(octomap_mapper_tool sos_map)
 
-# Message packages the node uses beyond the package's catkin components (header-only here).
-find_package(nav_msgs REQUIRED)
-find_package(std_srvs REQUIRED)
+# nav_msgs and std_srvs are catkin components of the package (PKG_DEPS in CMakeLists.txt).
 add_library(sos_octomap_mapper_node ${SOS_MAP_DIR}/nodes/octomap_mapper_node.cpp)
-set(SOS_MAP_NODE_INCLUDES ${catkin_INCLUDE_DIRS} ${nav_msgs_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS})
+set(SOS_MAP_NODE_INCLUDES ${catkin_INCLUDE_DIRS})
 target_include_directories(sos_octomap_mapper_node SYSTEM PRIVATE ${SOS_MAP_NODE_INCLUDES})
 target_link_libraries(sos_octomap_mapper_node sos_map ${catkin_LIBRARIES})
 add_dependencies(sos_octomap_mapper_node ${catkin_EXPORTED_TARGETS})
