@@ -15,6 +15,7 @@ catkin_add_env_hooks(50.sos_venv SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
 catkin_package(CATKIN_DEPENDS ${PKG_DEPS})
 
 catkin_install_python(PROGRAMS
+  nodes/executive
   nodes/far_guess
   nodes/floor_segmenter
   nodes/navigator

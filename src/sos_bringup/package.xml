@@ -20,6 +20,8 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>python3-pil</test_depend>
   <test_depend>tf2_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>roslaunch</test_depend>

@@ -1,0 +1,23 @@
+# The search mission (sos_py.mission): executive node (private ~ parameters), ./sos demo and
+# ./sos bench mission read the same values. Papers: 002 sec. III, 000 sec. 3.2 / 4.4, 001 sec. III-A.
+mission:
+  strategy: full            # greedy | gmm | gmm_vop | multiview | full | pomdp | oracle
+  budget_m: 60.0            # m, most path length of a mission (0 = no limit)
+  budget_s: 900.0           # s, most (simulated) time of a mission (> 0)
+  ct_points: 900            # C_t: depth points on a blob to recognise it directly (002 III step 2)
+  ep_threshold: 0.45        # (0,1), EP below which a blob is no candidate for a query (001 III-A)
+  fallback_ep_threshold: 0.05 # EP threshold once nothing is left and the map is explored (0: give up)
+  accept_probability: 0.6   # [0,1], recognizer probability needed to claim a find
+  direct_failure_rb: 0.3    # [0,1), recognition rate assumed for a direct look, for the failure update
+  view_distance_m: 1.0      # m, distance of simple (greedy, gmm) viewpoints
+  frames: 4                 # frames registered along an approach (001 Fig. 7)
+  multiview_views: 2        # viewpoints per candidate for 'multiview'
+  step_m: 1.5               # m, finite step towards unresolved blobs (002 III step 5)
+  unresolved_views: 3       # a blob seen fewer times from far is unresolved
+  min_blob_views: 1         # views before a blob is trusted as an object
+  max_iterations: 200       # decision points per mission (safety net)
+  planner_horizon: 6        # most visits along a branch of the decision graph
+  planner_penalty_gain: 3.0 # k of eq. 10 (> 1)
+  pomdp_simulations: 300    # POUCT simulations per decision
+  pomdp_horizon: 4          # POUCT depth
+  seed: 0                   # strategy randomness (greedy viewpoints, POUCT)

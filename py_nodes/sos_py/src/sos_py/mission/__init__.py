@@ -1,0 +1,1 @@
+"""The ROS-free search mission core and its strategies."""

@@ -1,0 +1,717 @@
+"""The search mission loop (002 III steps 1-5, 000 3.2 and 4.4, 001 III-A), ROS-free.
+
+One loop for every strategy; a strategy only decides *where to look next*:
+
+    sense (far detections + beliefs, map)
+      -> direct recognition of blobs with C_s >= C_t depth points (002 step 2)
+      -> candidates: blobs whose EP for a query still to find is >= the threshold (001 III-A)
+      -> viewpoints (simple, or from CVOPs, 001 III-D) -> next control (nearest / decision graph /
+         POUCT / oracle tour)
+      -> navigate -> approach along the trajectory registering frames -> recognize
+      -> update: a success claims the query; a failure lowers the object's EP by Bayes' rule
+         with the viewpoint's recognition rate (000 3.6)
+      -> the decision graph's precomputed alternate, or a new plan when a new candidate appears
+      -> explore when nothing is promising: a finite step towards unresolved blobs (002 step 5)
+         or the closest frontier (000 4.4)
+    until every query is found, the budget is spent, nothing is left, or cancel().
+"""
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .model import (Blob, Event, Found, MissionInputError, MissionParams, MissionResult, Ports, Recognition, validate_request)
+
+FAR_GUESS = {"gmm", "gmm_vop", "multiview", "full", "pomdp"}
+VOP_STRATEGIES = {"gmm_vop", "multiview", "full", "pomdp", "oracle"}
+
+
+@dataclass
+class Visit:
+    """Where to look next: a pose (and an approach trajectory) serving some objects."""
+    object_ids: list
+    pose: tuple
+    approach: list = field(default_factory=list)
+    frames: int = 1
+    rb: dict = field(default_factory=dict)     # object id -> {query: P(recognised | it is q)}
+    label: str = ""
+    vp_index: int | None = None               # index into the planner's viewpoint list
+
+
+class Cancelled(Exception):
+    pass
+
+
+class Mission:
+    """One search mission. ``run()`` blocks until it ends; ``cancel()`` may come from any thread.
+
+    ``vops``: VOP per object class (sos_py.vop.vop.Vop) for the VOP strategies; ``on_event``
+    gets an ``Event`` at every phase change.
+    """
+
+    def __init__(self, ports: Ports, queries, params: MissionParams | None = None, vops=None,
+                 vp_params=None, on_event: Callable[[Event], None] | None = None):
+        self.p = params or MissionParams()
+        self.ports = ports
+        self.queries = validate_request(queries, ports.known_objects(), self.p)
+        self.vops = dict(vops or {})
+        if self.p.strategy in VOP_STRATEGIES:
+            missing = [q for q in self.queries if q not in self.vops]
+            if missing:
+                raise MissionInputError(f"strategy '{self.p.strategy}' needs a VOP for "
+                                        f"{', '.join(missing)}")
+        self.vp_params = vp_params
+        self.on_event = on_event
+        self.rng = np.random.default_rng(self.p.seed)
+        self._cancel = threading.Event()
+        self.remaining = list(self.queries)
+        self.found: list[Found] = []
+        self.found_objects: set[int] = set()
+        self.fail_factor: dict[tuple[int, str], float] = {}
+        self.ruled_out: dict[int, set] = {}
+        self.checked: set[int] = set()          # objects looked at once (simple strategies)
+        self.direct_done: set[int] = set()
+        self.stepped: dict[int, int] = {}
+        self.failed_goals: list[tuple[float, float]] = []
+        self.events: list[Event] = []
+        self.visits: list[dict] = []
+        self.n_recognitions = 0
+        self.n_viewpoints = 0
+        self.phase = ""
+        self.relaxed = False        # nothing left at the EP threshold: the fallback threshold
+        self._plan = None
+        self._explorer = None
+
+    # ------------------------------------------------------------------ control
+    def cancel(self) -> None:
+        self._cancel.set()
+
+    @property
+    def cancelled(self) -> bool:
+        return self._cancel.is_set()
+
+    def over_budget(self) -> str:
+        if self.p.budget_m > 0 and self.ports.distance_travelled() >= self.p.budget_m:
+            return f"path budget of {self.p.budget_m:g} m spent"
+        if self.p.budget_s > 0 and self.ports.time() >= self.p.budget_s:
+            return f"time budget of {self.p.budget_s:g} s spent"
+        return ""
+
+    def _stop(self) -> bool:
+        return self.cancelled or bool(self.over_budget())
+
+    def emit(self, phase: str, message: str, **data) -> None:
+        self.phase = phase
+        ev = Event(phase, message, float(self.ports.time()), float(self.ports.distance_travelled()),
+                   data)
+        self.events.append(ev)
+        if self.on_event:
+            self.on_event(ev)
+
+    # ------------------------------------------------------------------ beliefs
+    def ep(self, blob: Blob, q: str) -> float:
+        """EP of blob for q after our own recognition failures (Bayes, 000 3.6)."""
+        if blob.id in self.found_objects or q in self.ruled_out.get(blob.id, ()):
+            return 0.0
+        if self.p.strategy in FAR_GUESS:
+            ep0 = float(blob.eps.get(q, 0.0))
+            # every query is there once: a blob that looked like a query found elsewhere is
+            # not that one, so its belief goes to what is left
+            gone = sum(float(blob.eps.get(f.query, 0.0)) for f in self.found)
+            if gone > 0:
+                ep0 = min(1.0, ep0 / max(1e-6, 1.0 - min(gone, 0.999)))
+        else:
+            ep0 = 1.0 / max(1, len(self.remaining))   # no far guess: every object may be anything
+        f = self.fail_factor.get((blob.id, q), 1.0)
+        den = ep0 * f + (1.0 - ep0)
+        return ep0 * f / den if den > 0 else 0.0
+
+    def similar(self, blob: Blob) -> dict[str, float]:
+        """S_q^v with EPs: the queries still to find this blob may be."""
+        out = {q: self.ep(blob, q) for q in self.remaining}
+        th = self.p.fallback_ep_threshold if self.relaxed else self.p.ep_threshold
+        return {q: e for q, e in out.items() if e >= th}
+
+    def candidates(self, blobs: list[Blob]) -> list[Blob]:
+        out = []
+        for b in blobs:
+            if b.id in self.found_objects or b.n_views < self.p.min_blob_views:
+                continue
+            if self.p.strategy in FAR_GUESS:
+                if self.similar(b):
+                    out.append(b)
+            elif b.id not in self.checked:
+                out.append(b)
+        return out
+
+    def _register(self, obj: int, xy, rec: Recognition, rb: dict, how: str, pose) -> bool:
+        """Claim a find or update the object's belief after a failure. True on a find."""
+        self.n_recognitions += 1
+        visit = {"object_id": int(obj), "xy": [float(xy[0]), float(xy[1])],
+                 "pose": [float(v) for v in pose], "label": rec.label, "prob": float(rec.probability),
+                 "n_points": int(rec.n_points), "frames": int(rec.frames), "how": how,
+                 "queries": list(self.remaining), "found": False}
+        ok = (rec.label in self.remaining and rec.probability >= self.p.accept_probability)
+        if ok:
+            q = rec.label
+            pos = rec.xy if rec.xy is not None else xy
+            self.found.append(Found(q, int(obj), float(pos[0]), float(pos[1]), float(rec.probability),
+                                    how, float(self.ports.distance_travelled()), float(self.ports.time())))
+            self.remaining.remove(q)
+            self.found_objects.add(int(obj))
+            visit["found"] = True
+            self.visits.append(visit)
+            self.emit("recognize", f"found {q} (object {obj}, p={rec.probability:.2f}) at "
+                      f"({pos[0]:.2f}, {pos[1]:.2f})", object_id=int(obj), query=q,
+                      probability=float(rec.probability), found=True)
+            return True
+        for q in self.remaining:
+            r = float(rb.get(q, self.p.direct_failure_rb)) if isinstance(rb, dict) else float(rb)
+            self.fail_factor[(obj, q)] = self.fail_factor.get((obj, q), 1.0) * max(1e-3, 1.0 - r)
+        if rec.label is not None and rec.probability >= self.p.accept_probability:
+            # confidently something else: not any query still to find
+            self.ruled_out.setdefault(obj, set()).update(self.remaining)
+        elif how == "viewpoint" and rec.label is None and rec.n_points == 0:
+            # from a viewpoint planned to see it, not one return near the blob: nothing is there
+            self.ruled_out.setdefault(obj, set()).update(self.queries)
+        self.visits.append(visit)
+        what = f"{rec.label} p={rec.probability:.2f}" if rec.label else (rec.message or "nothing")
+        self.emit("recognize", f"object {obj}: not a query still to find ({what})",
+                  object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
+        return False
+
+    # ------------------------------------------------------------------ perception steps
+    def sense(self) -> list[Blob]:
+        blobs = self.ports.blobs()
+        self.ports.publish("blobs", [(b, self.similar(b)) for b in blobs])
+        return blobs
+
+    def direct_recognitions(self, blobs: list[Blob]) -> None:
+        """002 III step 2: a blob with a clear cloud (C_s >= C_t) is recognised where it is."""
+        if self.p.strategy == "oracle":
+            return
+        for b in blobs:
+            if not self.remaining or self._stop():
+                return
+            if b.id in self.direct_done or b.id in self.found_objects:
+                continue
+            if b.n_depth_points < self.p.ct_points or b.n_views < self.p.min_blob_views:
+                continue
+            if self.p.strategy in FAR_GUESS and not self.similar(b):
+                continue
+            self.direct_done.add(b.id)
+            self.emit("recognize_direct", f"object {b.id} has {b.n_depth_points} depth points "
+                      f">= C_t={self.p.ct_points}: recognising from the current cloud",
+                      object_id=b.id)
+            rec = self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
+            rb = {q: self.p.direct_failure_rb for q in self.remaining}
+            self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
+            if self.p.strategy not in FAR_GUESS:
+                self.checked.add(b.id)
+
+    # ------------------------------------------------------------------ geometry helpers
+    def _occupancy(self, optimistic: bool = True):
+        """The map as a vop OccupancyGrid; unknown cells count as free when ``optimistic``
+        (viewpoints beyond the mapped area; the navigator replans when they turn out blocked)."""
+        from sos_py.vop.cvop import GridSpec, OccupancyGrid
+        g = self.ports.grid()
+        data = np.asarray(g.data).copy()
+        if optimistic:
+            data[data < 0] = 0
+        spec = GridSpec(g.resolution, data.shape[1], data.shape[0], g.origin_x, g.origin_y)
+        return OccupancyGrid(spec, data)
+
+    def _lengths_from_robot(self):
+        from sos_py.vop.viewpoints import path_lengths_from
+        occ = self._occupancy()
+        free = occ.free_mask(0.2)
+        pose = self.ports.robot_pose()
+        try:
+            field_ = path_lengths_from(free, occ.spec, pose[:2])
+        except Exception:  # noqa: BLE001 - robot outside the map: straight lines
+            field_ = None
+
+        def length(x, y):
+            if field_ is None:
+                return math.hypot(x - pose[0], y - pose[1])
+            r, c = occ.spec.world_to_cell(x, y)
+            if not occ.spec.inside(r, c):
+                return math.inf
+            d = float(field_[int(r), int(c)])
+            return d if math.isfinite(d) else 3.0 * math.hypot(x - pose[0], y - pose[1]) + 10.0
+        return length
+
+    def _blocked_goal(self, x, y) -> bool:
+        return any(math.hypot(x - a, y - b) < 0.25 for a, b in self.failed_goals)
+
+    def simple_viewpoint(self, b: Blob, angle: float | None) -> tuple | None:
+        """A pose ``view_distance`` from the blob, facing it, on a free cell; ``angle`` is the
+        map-frame direction blob -> robot to try first (None: from where the robot is)."""
+        occ = self._occupancy()
+        free = occ.free_mask(0.25)
+        rx, ry, _ = self.ports.robot_pose()
+        a0 = math.atan2(ry - b.y, rx - b.x) if angle is None else angle
+        d = self.p.view_distance_m
+        for k in range(0, 13):
+            a = a0 + (k + 1) // 2 * (1 if k % 2 else -1) * math.radians(20)
+            x, y = b.x + d * math.cos(a), b.y + d * math.sin(a)
+            r, c = occ.spec.world_to_cell(x, y)
+            if occ.spec.inside(r, c) and free[int(r), int(c)] and not self._blocked_goal(x, y):
+                return (x, y, math.atan2(b.y - y, b.x - x))
+        return None
+
+    def vop_blob(self, b: Blob, sim: dict):
+        from sos_py.vop.cvop import Blob as VBlob
+        from sos_py.vop.cvop import QueryBelief
+        beliefs = []
+        for q, e in sim.items():
+            bins = np.asarray(b.yaw_bins_deg.get(q, []), float)
+            bel = np.asarray(b.yaw_belief.get(q, []), float)
+            beliefs.append(QueryBelief(q, float(e), float(b.yaw_deg.get(q, 0.0)), bins, bel))
+        return VBlob(int(b.id), float(b.x), float(b.y), beliefs)
+
+    def vop_viewpoints(self, blobs: list[Blob], joint: bool = True):
+        """VOP viewpoints (001 III-D) of the candidate blobs, or [] when none can be made."""
+        from dataclasses import replace
+
+        from sos_py.vop.viewpoints import ViewpointParams, plan_viewpoints
+        vb = [self.vop_blob(b, self.similar(b)) for b in blobs]
+        vb = [x for x in vb if x.beliefs]
+        if not vb:
+            return [], {}
+        params = self.vp_params or ViewpointParams()
+        th = self.p.fallback_ep_threshold if self.relaxed else self.p.ep_threshold
+        params = replace(params, joint=joint and params.joint, ep_min=min(params.ep_min, th))
+        if self.relaxed:    # CVOPs are EP-weighted: low-EP blobs have only low potentials
+            params = replace(params, high_abs=0.0)
+        try:
+            vps, cvops = plan_viewpoints(vb, self.vops, self._occupancy(), self.ports.robot_pose(),
+                                         params)
+        except Exception as e:  # noqa: BLE001 - the planner says why; the mission goes on
+            self.emit("cvop", f"viewpoint planning failed: {e}")
+            return [], {}
+        vps = [v for v in vps if not self._blocked_goal(v.pose[0], v.pose[1])]
+        self.ports.publish("cvops", cvops)
+        self.ports.publish("viewpoints", vps)
+        return vps, cvops
+
+    def visit_from_vop(self, v, frames: int, approach: bool) -> Visit:
+        """With ``approach``, start at the viewpoint and register frames along its trajectory;
+        without, one cloud from the trajectory's end (the highest potential: 001 case 3)."""
+        rb = {int(o): dict(r) for o, r in v.rb_by_object.items()}
+        app = list(v.approach) if approach else []
+        pose = tuple(v.pose) if approach or not v.approach else tuple(v.approach[-1])
+        return Visit([int(o) for o in v.object_ids], pose, app, frames, rb, f"viewpoint {v.id}")
+
+    # ------------------------------------------------------------------ acting
+    def execute(self, visit: Visit, blobs_by_id: dict) -> dict[int, bool]:
+        """Go, approach, recognise every served object; returns object id -> found."""
+        self.n_viewpoints += 1
+        x, y, yaw = visit.pose
+        self.emit("navigate", f"to {visit.label or 'viewpoint'} at ({x:.2f}, {y:.2f}) for object(s) "
+                  f"{', '.join(map(str, visit.object_ids))}", goal=[x, y, yaw],
+                  object_ids=visit.object_ids)
+        nav = self.ports.navigate_to(visit.pose, self._stop)
+        if self.cancelled:
+            raise Cancelled()
+        if not nav.ok:
+            self.failed_goals.append((x, y))
+            self.emit("navigate", f"could not reach ({x:.2f}, {y:.2f}): {nav.message}")
+            return {}
+        if visit.approach and len(visit.approach) > 1:
+            self.emit("approach", f"approach along {len(visit.approach)} poses registering "
+                      f"{visit.frames} frames", poses=[list(p) for p in visit.approach])
+            self.ports.approach(visit.approach, visit.frames, self._stop)
+            if self.cancelled:
+                raise Cancelled()
+        out = {}
+        for obj in visit.object_ids:
+            b = blobs_by_id.get(obj)
+            xy = (b.x, b.y) if b is not None else visit.pose[:2]
+            if obj in self.found_objects or not self.remaining:
+                continue
+            self.emit("recognize", f"recognising object {obj} as one of {', '.join(self.remaining)}",
+                      object_id=int(obj))
+            rec = self.ports.recognize(obj, xy, list(self.remaining))
+            out[obj] = self._register(obj, xy, rec, visit.rb.get(obj, {}), "viewpoint",
+                                      self.ports.robot_pose())
+            if self.p.strategy not in FAR_GUESS:
+                self.checked.add(obj)
+        return out
+
+    def explore(self, blobs: list[Blob]) -> bool:
+        """Nothing promising: a finite step towards an unresolved blob, else the closest
+        frontier. False when there is nowhere left to go."""
+        from sos_py.nav.explore import Explorer
+        pose = self.ports.robot_pose()
+        unresolved = []
+        for b in blobs:
+            if b.id in self.found_objects or b.id in self.checked or self.stepped.get(b.id, 0) >= 2:
+                continue
+            if b.n_views >= self.p.unresolved_views and b.distance_m < 3.5:
+                continue
+            if self.p.strategy in FAR_GUESS and b.eps and max(self.ep(b, q) for q in self.remaining) < 0.05:
+                continue
+            d = math.hypot(b.x - pose[0], b.y - pose[1])
+            if d > 2.5:
+                unresolved.append((d, b))
+        if unresolved:
+            d, b = min(unresolved, key=lambda t: t[0])
+            self.stepped[b.id] = self.stepped.get(b.id, 0) + 1
+            s = min(self.p.step_m, d - 2.0)
+            ux, uy = (b.x - pose[0]) / d, (b.y - pose[1]) / d
+            goal = (pose[0] + s * ux, pose[1] + s * uy, math.atan2(uy, ux))
+            self.emit("explore", f"nothing promising: a {s:.1f} m step towards unresolved object "
+                      f"{b.id} ({d:.1f} m away)", goal=list(goal))
+            before = self.ports.distance_travelled()
+            nav = self.ports.navigate_to(goal, self._stop)
+            if nav.ok or self.ports.distance_travelled() - before > 0.2:
+                return True
+        if self._explorer is None:
+            self._explorer = Explorer()
+        self._explorer.mark_visited(pose[0], pose[1])
+        goal, _ = self._explorer.next_goal(self.ports.grid(), pose)
+        if goal is None:
+            return False
+        self.emit("explore", f"closest frontier: view pose ({goal.x:.2f}, {goal.y:.2f})",
+                  goal=[goal.x, goal.y, goal.yaw])
+        self.ports.navigate_to((goal.x, goal.y, goal.yaw), self._stop)
+        return True   # the explorer blacklists the frontier: the next call picks another
+
+    # ------------------------------------------------------------------ strategies
+    def next_simple(self, cands: list[Blob]) -> Visit | None:
+        """greedy / gmm / gmm_vop / multiview: the nearest candidate, viewpoint per strategy."""
+        if not cands:
+            return None
+        length = self._lengths_from_robot()
+        order = sorted(cands, key=lambda b: length(b.x, b.y))
+        for b in order:
+            s = self.p.strategy
+            if s == "greedy":
+                v = self.simple_viewpoint(b, float(self.rng.uniform(-math.pi, math.pi)))
+                if v is not None:
+                    return Visit([b.id], v, label=f"random viewpoint of object {b.id}")
+            elif s == "gmm":
+                v = self.simple_viewpoint(b, None)
+                if v is not None:
+                    return Visit([b.id], v, label=f"straight approach to object {b.id}",
+                                 rb={b.id: {q: 0.5 for q in self.remaining}})
+            else:
+                self.emit("cvop", f"CVOP and viewpoints of object {b.id}", object_id=b.id)
+                vps, _ = self.vop_viewpoints([b], joint=False)
+                vps = [v for v in vps if b.id in v.object_ids]
+                if vps:
+                    vps.sort(key=lambda v: (-v.success_probability, v.path_length_m))
+                    return self.visit_from_vop(vps[0], 1, approach=False)
+            self.checked.add(b.id)      # no way to look at it
+            self.ruled_out.setdefault(b.id, set()).update(self.remaining)
+        return None
+
+    def run_multiview(self, b: Blob, blobs_by_id) -> None:
+        """000's earlier approach [17]: several viewpoints per candidate, all visited."""
+        self.emit("cvop", f"CVOP and viewpoints of object {b.id}", object_id=b.id)
+        vps, _ = self.vop_viewpoints([b], joint=False)
+        vps = sorted([v for v in vps if b.id in v.object_ids],
+                     key=lambda v: -v.success_probability)[: self.p.multiview_views]
+        self.checked.add(b.id)
+        if not vps:
+            self.ruled_out.setdefault(b.id, set()).update(self.remaining)
+            return
+        for v in vps:
+            if self._stop():
+                return
+            self.execute(self.visit_from_vop(v, 1, approach=False), blobs_by_id)
+
+    # full: the decision-analysis graph with precomputed alternates -------------------
+    def plan_full(self, cands: list[Blob]):
+        from sos_py.plan.model import Candidate, PlannerConfig, build_problem
+        from sos_py.plan.model import Viewpoint as PV
+        from sos_py.plan.paths import GridPathLengths
+        from sos_py.plan.solver import BranchAndBound, Model
+        self.emit("cvop", f"CVOPs and viewpoints of {len(cands)} candidate(s)",
+                  candidates=[b.id for b in cands])
+        vps, _ = self.vop_viewpoints(cands)
+        if not vps:
+            return None
+        pcs = [Candidate(b.id, self.similar(b)) for b in cands]
+        pvs = [PV(i, (v.pose[0], v.pose[1]),
+                  {int(o): {q: float(r) for q, r in v.rb_by_object[o].items() if q in self.remaining}
+                   for o in v.object_ids})
+               for i, v in enumerate(vps)]
+        g = self.ports.grid()
+        lengths = GridPathLengths(np.asarray(g.data), g.resolution, (g.origin_x, g.origin_y),
+                                  inflation_radius_m=0.2, unknown_free=True, snap_radius_m=0.4)
+        cfg = PlannerConfig(penalty_gain=self.p.planner_penalty_gain, horizon=self.p.planner_horizon)
+        pose = self.ports.robot_pose()
+        try:
+            prob = build_problem(pose[:2], pcs, pvs, lengths, cfg, queries=list(self.remaining))
+        except ValueError as e:
+            self.emit("plan", f"planner input rejected: {e}")
+            return None
+        if prob.n == 0:
+            return None
+        model = Model(prob)
+        res = BranchAndBound(model).solve()
+        plan = _FullPlan(model, res, vps, {b.id: tuple(sorted(self.similar(b))) for b in cands})
+        first = res.choose(plan.state)
+        self.emit("plan", f"decision graph over {prob.n} viewpoints of {len(cands)} candidate(s): "
+                  f"expected utility {res.utility:.4f}{'' if res.optimal else ' (anytime)'}, "
+                  f"first viewpoint {first}", utility=float(res.utility), optimal=bool(res.optimal),
+                  n_viewpoints=prob.n, ms=float(res.stats.ms))
+        self.ports.publish("plan", plan.summary())
+        return plan
+
+    def step_full(self, cands: list[Blob], blobs_by_id) -> bool:
+        """One control of the plan; False when there is nothing to do (explore)."""
+        sig = {b.id: tuple(sorted(self.similar(b))) for b in cands}
+        new = [i for i in sig if self._plan is None or i not in self._plan.signature]
+        if self._plan is None or new:
+            if self._plan is not None:
+                self.emit("plan", f"new candidate(s) {', '.join(map(str, new))}: replanning")
+            self._plan = self.plan_full(cands) if cands else None
+        plan = self._plan
+        if plan is None:
+            return False
+        v = plan.next()
+        if v is None:
+            self._plan = None
+            return False
+        vp = plan.vps[v]
+        self.emit("plan", f"control: viewpoint {v} for object(s) {', '.join(map(str, vp.object_ids))} "
+                  f"(P_s={vp.success_probability:.2f})", viewpoint=int(v))
+        res = self.execute(self.visit_from_vop(vp, self.p.frames, approach=True), blobs_by_id)
+        if not res and not any(o in self.found_objects for o in vp.object_ids):
+            if (vp.pose[0], vp.pose[1]) in self.failed_goals:
+                self._plan = None         # unreachable: plan again without it
+                return True
+        if any(set(self.remaining) <= self.ruled_out.get(o, set()) for o in vp.object_ids
+               if o not in self.found_objects) and self.remaining:
+            # what we saw there rules an object out beyond the plan's model (nothing there)
+            self._plan = None
+            return True
+        claimed = {f.object_id: f.query for f in self.found}
+        follow = plan.advance(v, {o: (claimed.get(o) if res.get(o) else None) for o in vp.object_ids})
+        if not follow:
+            self._plan = None
+        else:
+            nxt = plan.next()
+            if nxt is not None:
+                self.emit("plan", f"following the precomputed alternate: viewpoint {nxt}",
+                          viewpoint=int(nxt))
+        return True
+
+    # pomdp: POUCT over the same viewpoints ---------------------------------------------
+    def step_pomdp(self, cands: list[Blob], blobs_by_id) -> bool:
+        from .pomdp import choose_viewpoint
+        if not cands:
+            return False
+        self.emit("cvop", f"CVOPs and viewpoints of {len(cands)} candidate(s)",
+                  candidates=[b.id for b in cands])
+        vps, _ = self.vop_viewpoints(cands)
+        if not vps:
+            return False
+        eps = {b.id: self.similar(b) for b in cands}
+        v = choose_viewpoint(vps, eps, self.ports.robot_pose(), list(self.remaining),
+                             self.p.pomdp_simulations, self.p.pomdp_horizon, int(self.rng.integers(1 << 30)))
+        if v is None:
+            self.emit("plan", "POUCT: explore")
+            return False
+        self.emit("plan", f"POUCT: viewpoint {v} for object(s) "
+                  f"{', '.join(map(str, vps[v].object_ids))}", viewpoint=int(v))
+        self.execute(self.visit_from_vop(vps[v], self.p.frames, approach=True), blobs_by_id)
+        return True
+
+    # oracle: knows which objects are the queries -------------------------------------
+    def run_oracle(self) -> None:
+        from itertools import permutations
+
+        from sos_py.plan.paths import GridPathLengths
+        truth = {}
+        for cls, x, y, yaw in self.ports.truth():
+            if cls in self.remaining and cls not in truth:
+                truth[cls] = (x, y, yaw)
+        occ = self._occupancy()
+        free = occ.free_mask(0.25)
+        options = {}
+        for q, (x, y, yaw) in truth.items():
+            vop = self.vops[q]
+            cells = []
+            for i, a in enumerate(vop.angle_centres_deg()):
+                for j, dd in enumerate(vop.distance_centres_m()):
+                    if dd >= 1.0:   # closer, a small object is at the image's lower edge
+                        cells.append((float(vop.p[i, j]), float(a), float(dd)))
+            cells.sort(key=lambda t: -t[0])
+            poses = []
+            for _p, a, dd in cells:
+                th = yaw + math.radians(a)
+                vx, vy = x + dd * math.cos(th), y + dd * math.sin(th)
+                r, c = occ.spec.world_to_cell(vx, vy)
+                if occ.spec.inside(r, c) and free[int(r), int(c)]:
+                    if all(math.hypot(vx - px, vy - py) > 0.3 for px, py, _ in poses):
+                        poses.append((vx, vy, math.atan2(y - vy, x - vx)))
+                if len(poses) >= 6:
+                    break
+            options[q] = poses
+        order = [q for q in truth if options.get(q)]
+        g = self.ports.grid()
+        lengths = GridPathLengths(np.asarray(g.data), g.resolution, (g.origin_x, g.origin_y),
+                                  inflation_radius_m=0.2, unknown_free=True, snap_radius_m=0.4)
+        pose = self.ports.robot_pose()
+        pts = np.array([pose[:2]] + [options[q][0][:2] for q in order]).reshape(-1, 2)
+        D = lengths(pts)
+        best, best_len = order, math.inf
+        for perm in permutations(range(len(order))):
+            L, at = 0.0, 0
+            for k in perm:
+                L += D[at, k + 1]
+                at = k + 1
+            if L < best_len:
+                best, best_len = [order[k] for k in perm], L
+        self.emit("plan", f"oracle tour {' -> '.join(best)} ({best_len:.1f} m through the best "
+                  f"viewpoints)", tour=best)
+        for q in best:
+            x, y, _ = truth[q]
+            for k, vp in enumerate(options[q]):
+                if q not in self.remaining or self._stop():
+                    break
+                oid = -(self.queries.index(q) + 1)   # truth objects have no track id
+                self.execute(Visit([oid], vp, [], self.p.frames,
+                                   {oid: {q: float(self.vops[q].p.max())}}, f"oracle view {k} of {q}"),
+                             {oid: Blob(oid, x, y)})
+
+    # ------------------------------------------------------------------ the loop
+    def run(self) -> MissionResult:
+        status, message = "exhausted", "nothing left to look at"
+        self.emit("detect", f"mission: find {', '.join(self.queries)} with strategy "
+                  f"'{self.p.strategy}'", queries=list(self.queries), strategy=self.p.strategy)
+        try:
+            if self.p.strategy == "oracle":
+                self.run_oracle()
+                if self.remaining:     # a lower bound on distance does not explore
+                    status, message = "exhausted", "the oracle's viewpoints did not recognise every query"
+            it = 0
+            while self.remaining and self.p.strategy != "oracle":
+                if self.cancelled:
+                    raise Cancelled()
+                why = self.over_budget()
+                if why:
+                    status, message = "budget", why
+                    break
+                it += 1
+                if it > self.p.max_iterations:
+                    status, message = "budget", f"{self.p.max_iterations} decision points used"
+                    break
+                self.emit("detect", "detect from far", iteration=it)
+                blobs = self.sense()
+                by_id = {b.id: b for b in blobs}
+                self.direct_recognitions(blobs)
+                if not self.remaining:
+                    break
+                if self.p.strategy in FAR_GUESS:
+                    self.emit("guess", "far guess and beliefs",
+                              beliefs={b.id: self.similar(b) for b in blobs})
+                cands = self.candidates(blobs)
+                s = self.p.strategy
+                acted = False
+                if s == "full":
+                    acted = self.step_full(cands, by_id)
+                elif s == "pomdp":
+                    acted = self.step_pomdp(cands, by_id)
+                elif s == "multiview":
+                    if cands:
+                        length = self._lengths_from_robot()
+                        self.run_multiview(min(cands, key=lambda b: length(b.x, b.y)), by_id)
+                        acted = True
+                elif s in ("greedy", "gmm", "gmm_vop"):
+                    visit = self.next_simple(cands)
+                    if visit is not None:
+                        self.execute(visit, by_id)
+                        for o in visit.object_ids:
+                            self.checked.add(o)
+                            if s != "greedy":
+                                # checked once: never again (no decision graph to go back)
+                                self.ruled_out.setdefault(o, set()).update(self.remaining)
+                        acted = True
+                if not acted and not self.explore(blobs):
+                    if (not self.relaxed and self.p.strategy in FAR_GUESS
+                            and 0 < self.p.fallback_ep_threshold < self.p.ep_threshold):
+                        self.relaxed = True
+                        self._plan = None
+                        self.emit("guess", f"nothing left at EP >= {self.p.ep_threshold:g}: looking at "
+                                  f"blobs with EP >= {self.p.fallback_ep_threshold:g}")
+                        continue
+                    status, message = "exhausted", "no candidate, no unresolved object, no frontier left"
+                    break
+        except Cancelled:
+            status, message = "cancelled", "mission cancelled"
+        if not self.remaining:
+            status, message = "succeeded", f"found all {len(self.queries)} queries"
+        self.emit("done", f"{status}: {message}; found {len(self.found)}/{len(self.queries)} in "
+                  f"{self.ports.distance_travelled():.1f} m", status=status)
+        return MissionResult(status, message, self.p.strategy, list(self.queries), list(self.found),
+                             float(self.ports.distance_travelled()), float(self.ports.time()),
+                             self.n_recognitions, self.n_viewpoints, list(self.events), list(self.visits))
+
+
+class _FullPlan:
+    """The solved decision graph and where the mission is in it (precomputed alternates)."""
+
+    def __init__(self, model, result, vps, signature):
+        self.model, self.result, self.vps, self.signature = model, result, vps, signature
+        self.state = model.start()
+        self.obj_index = {oid: j for j, oid in enumerate(model.p.object_ids)}
+        self.vp_index = {vid: i for i, vid in enumerate(model.p.vp_ids)}   # planner id -> index
+
+    def next(self):
+        if self.model.terminal(self.state):
+            return None
+        k = self.result.choose(self.state)
+        if k is None:
+            return None
+        return self.model.p.vp_ids[k]
+
+    def advance(self, vid: int, results: dict) -> bool:
+        """Move the plan state by what happened at viewpoint ``vid``; False if it has no branch
+        for it (the caller replans)."""
+        k = self.vp_index.get(vid)
+        if k is None:
+            return False
+        avail = {v: (d, outs) for v, d, outs in self.model.available(self.state)}
+        if k not in avail:
+            return False
+        d, outs = avail[k]
+        qi = {q: i for i, q in enumerate(self.model.p.queries)}
+        want = {}
+        for oid, q in results.items():
+            j = self.obj_index.get(oid)
+            if j is not None:
+                want[j] = qi.get(q, -1) if q is not None else -1
+        for o in outs:
+            if all(want.get(j, -1) == q for j, q in o.label):
+                self.state = self.model.step(self.state, k, d, o)
+                return True
+        return False
+
+    def summary(self) -> dict:
+        p = self.model.p
+        chosen, s = [], self.model.start()
+        for _ in range(len(p.vp_ids)):
+            k = self.result.choose(s) if not self.model.terminal(s) else None
+            if k is None:
+                break
+            chosen.append(int(p.vp_ids[k]))
+            avail = {v: (d, outs) for v, d, outs in self.model.available(s)}
+            if k not in avail:
+                break
+            d, outs = avail[k]
+            best = max(outs, key=lambda o: o.prob if o.recognized else -1)
+            s = self.model.step(s, k, d, best)
+        return {"expected_utility": float(self.result.utility), "optimal": bool(self.result.optimal),
+                "bound": float(self.result.bound), "chosen": chosen,
+                "ms": float(self.result.stats.ms),
+                "viewpoints": [{"id": int(v.id), "pose": list(v.pose), "objects": list(v.object_ids),
+                                "p": float(v.success_probability)} for v in self.vps]}

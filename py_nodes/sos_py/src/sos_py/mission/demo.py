@@ -1,0 +1,214 @@
+"""``./sos demo``: a search mission in a simulated arena, headless, with a report.
+
+    ./sos demo [--seed S] [--queries a,b,c] [--strategy full] [--out out/<run>]
+
+Writes ``report.json``, ``report.md``, ``path.png`` (the arena from above with the path, the
+viewpoints and what was recognised where) and ``mission.bag`` into the run folder, with
+progress lines while it runs. Ctrl-C cancels the mission and still writes everything.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import signal
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from sos_py.common.config import workspace_root
+
+from .model import STRATEGIES, MissionInputError, MissionParams, np_free
+
+
+def _arena_dict(arena) -> dict:
+    return {"seed": arena.seed, "bounds": list(arena.bounds), "room": list(arena.room),
+            "furniture": [{"kind": f.kind, "x": f.x, "y": f.y, "yaw": f.yaw, "size": list(f.size)}
+                          for f in arena.furniture],
+            "robot_start": list(arena.robot_start), "floor_type": arena.floor_type}
+
+
+def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
+              trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
+              far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
+              picture: bool = True, log=print, cancel_hook=None) -> dict:
+    """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
+    robot's start pose (same layout), as the benchmark asks."""
+    import numpy as np
+
+    from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena
+    from sos_py.sim.world import World
+    from sos_py.vop.config import viewpoint_params
+
+    from .core import Mission
+    from .models import load_far_model, load_vops
+    from .simports import SimPorts
+
+    t_wall = time.time()
+    queries = list(queries or DEFAULT_QUERIES)
+    params = MissionParams.load(strategy=strategy, budget_m=budget_m, budget_s=budget_s, seed=seed * 1000 + trial)
+    far_model, far_path = load_far_model(far_model_path)
+    bad = [q for q in queries if q not in far_model.objects]
+    if bad:
+        raise MissionInputError(f"unknown quer{'y' if len(bad) == 1 else 'ies'} {', '.join(map(repr, bad))}; "
+                                f"known objects: {', '.join(far_model.objects)}")
+    arena = generate_arena(seed, n_objects=n_objects, queries=tuple(queries))
+    if trial:
+        rng = np.random.default_rng([seed, trial])
+        for o in arena.objects:
+            o.yaw = float(rng.uniform(-math.pi, math.pi))
+        x, y, _ = arena.robot_start
+        arena.robot_start = (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(-0.5, 0.5)),
+                             float(rng.uniform(-0.5, 0.5)))
+    from sos_py.sim.kinematics import OdomNoise
+    # Kobuki odometry takes its heading from the gyro: a small yaw error, not the wheel default
+    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(angular_scale=0.003,
+                                                                        angular_sigma=0.003,
+                                                                        yaw_drift=0.001))
+    vops, vop_src = load_vops(queries)
+    interim = ["map: interim 2-D ray-casting grid (mission.simports.GridMapper), not the OctoMap node",
+               "near recognition: interim appearance recognizer (far GMMs on the near crop), "
+               "not the C++ BoW+SVM"]
+    interim += [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
+    rec = None
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        if bag:
+            try:
+                from sos_msgs.msg import GroundTruthObjectArray, MissionStatus  # noqa: F401
+            except ImportError as e:
+                log(f"sos demo: no mission.bag: the sos_msgs Python messages are not importable ({e}); "
+                    "run ./sos setup")
+                bag = False
+        if bag:
+            from .record import BagRecorder
+            rec = BagRecorder(out_dir / "mission.bag")
+    ports = SimPorts(world, queries, far_model, recorder=rec)
+    if rec is not None:
+        rec.grid_fn, rec.path_fn = ports.grid, (lambda: ports.path)
+        rec.string("/mission/meta", {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries,
+                                     "arena": _arena_dict(arena), "far_model": str(far_path),
+                                     "interim": interim}, 0.0)
+        rec.truth(world.object_truth())
+    found_live = []
+
+    def on_event(ev):
+        if rec is not None:
+            rec.event(ev, strategy, queries, found_live, params.budget_s)
+        if ev.phase in ("recognize", "recognize_direct", "plan", "explore", "done") or \
+                (ev.phase == "navigate" and "could not" in ev.message):
+            log(f"[{ev.t:6.1f} s {ev.path_length_m:5.1f} m] {ev.phase:>16}: {ev.message}")
+
+    mission = Mission(ports, queries, params, vops, viewpoint_params(), on_event)
+    found_live_ref = mission.found
+    found_live = found_live_ref
+    if cancel_hook is not None:
+        cancel_hook(mission)
+    try:
+        res = mission.run()
+    finally:
+        if rec is not None:
+            rec.close(ports.time())
+    from sos_py.report.summary import score, write
+    truth = [{"id": o.id, "class_name": o.class_name, "x": o.x, "y": o.y, "yaw": o.yaw, "role": o.role}
+             for o in world.object_truth()]
+    found = [asdict(f) for f in res.found]
+    # score in the world frame: undo the odometry drift at the time of each claim (evaluation only)
+    for f in found:
+        ev = min(ports.eval_poses, key=lambda e: abs(e[0] - f["t"]), default=None)
+        f["x_odom"], f["y_odom"] = f["x"], f["y"]
+        if ev is not None:
+            from sos_py.sim.kinematics import pose_matrix as _pm
+            T = _pm(*ev[2]) @ np.linalg.inv(_pm(*ev[1]))
+            p = T @ np.array([f["x"], f["y"], 0.0, 1.0])
+            f["x"], f["y"] = float(p[0]), float(p[1])
+    summary = score(found, truth, queries)
+    g = ports.grid()
+    rep = {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries, "status": res.status,
+           "message": res.message, "found": found, **summary,
+           "path_length_m": round(res.path_length_m, 3), "sim_s": round(res.sim_s, 2),
+           "wall_s": round(time.time() - t_wall, 2), "recognitions": res.recognitions,
+           "viewpoints_visited": res.viewpoints_visited, "detections": ports.n_detections,
+           "tracks": len(ports.tracker.tracks),
+           "segmentation_ms_mean": round(float(np.mean(ports.seg_ms)), 1) if ports.seg_ms else None,
+           "far_model": str(far_path), "vops": vop_src, "interim": interim,
+           "visits": np_free(res.visits),
+           "blobs": [{"id": b.id, "x": round(b.x, 3), "y": round(b.y, 3), "n_views": b.n_views,
+                      "n_depth_points": b.n_depth_points, "eps": {q: round(e, 3) for q, e in b.eps.items()}}
+                     for b in ports.blobs()], "events": [np_free(e.to_dict()) for e in res.events],
+           "path": [[round(v, 3) for v in p] for p in ports.path], "truth": truth,
+           "arena": _arena_dict(arena)}
+    if out_dir is not None:
+        if picture:
+            from sos_py.report.draw import draw_mission
+            grid = {"data": g.data.ravel().tolist(), "width": g.data.shape[1], "height": g.data.shape[0],
+                    "resolution": g.resolution, "origin_x": g.origin_x, "origin_y": g.origin_y}
+            draw_mission(out_dir / "path.png", arena.bounds, rep["arena"]["furniture"], truth, ports.path,
+                         rep["visits"], found, queries, grid,
+                         f"{strategy}, seed {seed}: {'all found' if rep['recovered_all'] else 'not all found'}"
+                         f" in {rep['path_length_m']:.1f} m")
+            rep["path_png"] = str(out_dir / "path.png")
+        if bag:
+            rep["bag"] = str(out_dir / "mission.bag")
+        write(out_dir, rep)
+    world.close()
+    return rep
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="sos demo", description=__doc__.split("\n\n")[0])
+    p.add_argument("--seed", type=int, default=1, help="arena seed (default 1)")
+    p.add_argument("--queries", default=None,
+                   help="comma-separated object classes (default shampoo_bottle,cookie_pack,tool_pack)")
+    p.add_argument("--strategy", default="full", help=f"one of {', '.join(STRATEGIES)}")
+    p.add_argument("--out", default=None, help="run folder (default out/demo_<strategy>_<seed>)")
+    p.add_argument("--trial", type=int, default=0, help="trial number: other object yaws and start pose")
+    p.add_argument("--budget-m", type=float, default=None, help="path budget in m (mission.yaml)")
+    p.add_argument("--budget-s", type=float, default=None, help="simulated time budget in s (mission.yaml)")
+    p.add_argument("--objects", type=int, default=20, help="objects in the arena (default 20)")
+    p.add_argument("--far-model", default=None, help="far GMM model file (default from far.yaml)")
+    p.add_argument("--no-bag", action="store_true", help="do not write mission.bag")
+    return p
+
+
+def main(argv: list[str]) -> int:
+    args = _parser().parse_args(argv)
+    from .models import ModelMissing
+    from .simports import PortError
+    if args.strategy not in STRATEGIES:
+        print(f"sos demo: unknown strategy '{args.strategy}'; one of {', '.join(STRATEGIES)}", file=sys.stderr)
+        return 2
+    queries = [q.strip() for q in args.queries.split(",") if q.strip()] if args.queries is not None else None
+    if queries is not None and not queries:
+        print("sos demo: --queries is empty: name at least one object", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else workspace_root() / "out" / f"demo_{args.strategy}_{args.seed}"
+    holder = {}
+
+    def hook(m):
+        holder["m"] = m
+
+    def on_sigint(signum, frame):
+        if "m" in holder:
+            print("sos demo: cancelling the mission (Ctrl-C again to abort)", file=sys.stderr)
+            holder["m"].cancel()
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    signal.signal(signal.SIGINT, on_sigint)
+    print(f"sos demo: seed {args.seed}, strategy {args.strategy}, run folder {out}")
+    try:
+        rep = run_trial(args.seed, queries, args.strategy, out, args.trial, args.budget_m, args.budget_s,
+                        args.far_model, args.objects, bag=not args.no_bag, cancel_hook=hook,
+                        log=lambda s: print(s, flush=True))
+    except (MissionInputError, ModelMissing, PortError, ValueError) as e:
+        print(f"sos demo: {e}", file=sys.stderr)
+        return 2
+    print(f"sos demo: {rep['status']}: {rep['n_correct']}/{len(rep['queries'])} queries found correctly, "
+          f"{rep['false_claims']} false claims, path {rep['path_length_m']:.1f} m, "
+          f"sim {rep['sim_s']:.0f} s, wall {rep['wall_s']:.0f} s")
+    print(f"sos demo: wrote {out}/report.json, report.md, path.png" + ("" if args.no_bag else ", mission.bag"))
+    return 0 if rep["recovered_all"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,238 @@
+"""What the mission core sees and says: blobs, recognitions, finds, events, parameters, ports.
+
+The core never imports rospy; the ROS executive and the simulator ports (simports.py) both
+implement ``Ports``. Everything here is plain data so that a mission can be logged, recorded
+to a bag and turned back into its report.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Callable, Protocol
+
+import numpy as np
+
+from sos_py.common.params import Param, ParamError
+
+STRATEGIES = ("greedy", "gmm", "gmm_vop", "multiview", "full", "pomdp", "oracle")
+
+
+class MissionInputError(ValueError):
+    """A mission request that cannot be run (the message says why, for the action result)."""
+
+
+@dataclass
+class Blob:
+    """One tracked floor object as the perception ports report it (map frame)."""
+    id: int
+    x: float
+    y: float
+    sigma_m: float = 0.1             # position uncertainty
+    n_depth_points: int = 0          # C_s: depth returns on the blob in its latest view
+    distance_m: float = math.inf     # robot to blob at its latest view
+    n_views: int = 1
+    eps: dict = field(default_factory=dict)         # query -> existential probability (far guess)
+    yaw_deg: dict = field(default_factory=dict)     # query -> map-frame yaw estimate
+    yaw_bins_deg: dict = field(default_factory=dict)
+    yaw_belief: dict = field(default_factory=dict)
+
+
+@dataclass
+class Recognition:
+    """What the near recognizer said about the object near a position."""
+    label: str | None                # best class, None when nothing was recognised
+    probability: float = 0.0
+    probabilities: dict = field(default_factory=dict)
+    n_points: int = 0
+    frames: int = 1
+    xy: tuple | None = None          # where the recognised cluster is (map frame)
+    message: str = ""
+
+
+@dataclass
+class NavOutcome:
+    ok: bool
+    message: str = ""
+
+
+@dataclass
+class Found:
+    query: str
+    object_id: int
+    x: float
+    y: float
+    probability: float
+    how: str                         # 'direct' (C_s >= C_t) or 'viewpoint'
+    distance_m: float                # path length when it was found
+    t: float                         # mission time (s) when it was found
+
+
+@dataclass
+class Event:
+    """A phase change or a notable step, for action feedback, progress lines and the bag."""
+    phase: str
+    message: str
+    t: float = 0.0
+    path_length_m: float = 0.0
+    data: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class MissionResult:
+    status: str                      # 'succeeded' | 'budget' | 'exhausted' | 'cancelled' | 'failed'
+    message: str
+    strategy: str
+    queries: list
+    found: list                      # [Found]
+    path_length_m: float
+    sim_s: float
+    recognitions: int
+    viewpoints_visited: int
+    events: list                     # [Event]
+    visits: list = field(default_factory=list)   # [{'object_id','xy','pose','label','prob','queries'}]
+
+    @property
+    def recovered_all(self) -> bool:
+        return {f.query for f in self.found} >= set(self.queries)
+
+
+# ----------------------------------------------------------------------------- parameters
+SPEC = [
+    Param("strategy", "full", "search strategy: greedy, gmm, gmm_vop, multiview, full, pomdp, oracle"),
+    Param("budget_m", 60.0, "m, most path length of a mission (0 = no limit)", 0.0, 1e4),
+    Param("budget_s", 900.0, "s, most (simulated) time of a mission (must be > 0)", 0.0, 1e6),
+    Param("ct_points", 900, "C_t: depth points on a blob above which it is recognised directly "
+          "from the current cloud (002 III step 2)", 1, 1000000),
+    Param("ep_threshold", 0.45, "EP below which a blob is not a candidate for a query (001 III-A)",
+          0.01, 0.99),
+    Param("fallback_ep_threshold", 0.05, "EP threshold once nothing is left at ep_threshold and "
+          "the map is explored (0 = give up instead)", 0.0, 0.99),
+    Param("accept_probability", 0.5, "recognizer probability needed to claim a query found",
+          0.0, 1.0),
+    Param("direct_failure_rb", 0.3, "assumed recognition rate of a direct (no viewpoint) look, "
+          "for the belief update after it fails", 0.0, 0.99),
+    Param("view_distance_m", 1.0, "m, distance of simple (non-VOP) viewpoints from the object",
+          0.5, 3.0),
+    Param("frames", 4, "frames registered along an approach trajectory (001 Fig. 7)", 1, 10),
+    Param("multiview_views", 2, "viewpoints visited per candidate by 'multiview'", 1, 6),
+    Param("step_m", 1.5, "m, finite step towards unresolved blobs when nothing is promising "
+          "(002 III step 5)", 0.2, 5.0),
+    Param("unresolved_views", 3, "a blob seen fewer times than this from far is unresolved", 1, 50),
+    Param("min_blob_views", 2, "views before a blob is trusted as an object", 1, 20),
+    Param("max_iterations", 200, "decision points per mission (a safety net)", 1, 10000),
+    Param("planner_horizon", 6, "most visits along a branch of the decision graph", 1, 20),
+    Param("planner_penalty_gain", 3.0, "k of eq. 10: cost gain of a control that led to a failure",
+          1.0, 100.0),
+    Param("pomdp_simulations", 300, "POUCT simulations per decision ('pomdp')", 10, 100000),
+    Param("pomdp_horizon", 4, "POUCT planning depth ('pomdp')", 1, 20),
+    Param("seed", 0, "random seed of the strategy (greedy's random viewpoints, POUCT)", 0, 2 ** 31 - 1),
+]
+
+
+@dataclass
+class MissionParams:
+    strategy: str = "full"
+    budget_m: float = 60.0
+    budget_s: float = 900.0
+    ct_points: int = 900
+    ep_threshold: float = 0.45
+    fallback_ep_threshold: float = 0.05
+    accept_probability: float = 0.5
+    direct_failure_rb: float = 0.3
+    view_distance_m: float = 1.0
+    frames: int = 4
+    multiview_views: int = 2
+    step_m: float = 1.5
+    unresolved_views: int = 3
+    min_blob_views: int = 2
+    max_iterations: int = 200
+    planner_horizon: int = 6
+    planner_penalty_gain: float = 3.0
+    pomdp_simulations: int = 300
+    pomdp_horizon: int = 4
+    seed: int = 0
+
+    def __post_init__(self):
+        for p in SPEC:
+            try:
+                setattr(self, p.name, p.convert(getattr(self, p.name)))
+            except ParamError as e:
+                raise MissionInputError(str(e).replace("parameter ~", "mission parameter ")) from None
+        if self.strategy not in STRATEGIES:
+            raise MissionInputError(f"unknown strategy '{self.strategy}'; one of {', '.join(STRATEGIES)}")
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> "MissionParams":
+        d = dict(d or {})
+        bad = sorted(set(d) - {p.name for p in SPEC})
+        if bad:
+            raise MissionInputError(f"unknown mission parameter(s): {', '.join(bad)}")
+        return cls(**d)
+
+    @classmethod
+    def load(cls, path=None, **overrides) -> "MissionParams":
+        """config/mission.yaml (the 'mission' mapping), with overrides."""
+        import yaml
+
+        from sos_py.common.config import workspace_root
+        p = path or workspace_root() / "py_nodes" / "sos_py" / "config" / "mission.yaml"
+        try:
+            with open(p) as f:
+                data = (yaml.safe_load(f) or {}).get("mission", {})
+        except OSError:
+            data = {}
+        data.update({k: v for k, v in overrides.items() if v is not None})
+        return cls.from_dict(data)
+
+
+# ----------------------------------------------------------------------------- ports
+class Ports(Protocol):
+    """How the core sees and moves in the world (ROS executive or the simulator, lockstep)."""
+
+    def blobs(self) -> list[Blob]: ...
+    def grid(self): ...                                  # sos_py.nav.grid.Grid
+    def robot_pose(self) -> tuple[float, float, float]: ...
+    def distance_travelled(self) -> float: ...
+    def time(self) -> float: ...
+    def navigate_to(self, pose, stop: Callable[[], bool]) -> NavOutcome: ...
+    def approach(self, poses, frames: int, stop: Callable[[], bool]) -> NavOutcome: ...
+    def recognize(self, object_id: int, xy, queries) -> Recognition: ...
+    def known_objects(self) -> list[str]: ...
+    def publish(self, kind: str, data) -> None: ...
+    def truth(self) -> list: ...                        # 'oracle' only: [(class, x, y, yaw)]
+
+
+def validate_request(queries, known, params: MissionParams) -> list[str]:
+    """The queries as a list, or MissionInputError with a clear message."""
+    if queries is None or isinstance(queries, str):
+        queries = [q for q in (queries or "").split(",") if q.strip()]
+    queries = [str(q).strip() for q in queries]
+    if not queries:
+        raise MissionInputError("no queries: name at least one object to search for")
+    if len(set(queries)) != len(queries):
+        raise MissionInputError(f"queries must be distinct, got {', '.join(queries)}")
+    known = list(known or [])
+    if known:
+        bad = [q for q in queries if q not in known]
+        if bad:
+            raise MissionInputError(f"unknown quer{'y' if len(bad) == 1 else 'ies'} "
+                                    f"{', '.join(map(repr, bad))}; known objects: {', '.join(known)}")
+    if not params.budget_s > 0:
+        raise MissionInputError(f"time budget must be > 0 s, got {params.budget_s:g}")
+    return queries
+
+
+def np_free(x):
+    """JSON-friendly copy (numpy scalars/arrays to Python)."""
+    if isinstance(x, dict):
+        return {str(k): np_free(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [np_free(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    return x

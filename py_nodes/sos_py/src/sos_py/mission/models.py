@@ -1,0 +1,94 @@
+"""The trained models a mission needs, found where their modules put them, with clear errors.
+
+* far GMMs: ``config/far.yaml`` ``model`` (``./sos train far --library``), or ``--far-model``;
+* VOPs: ``config/vop.yaml`` ``dir`` (``./sos train vop``). A class without a trained VOP gets an
+  **interim** VOP from the library's shape metadata (``interim_vop``), said in the report.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from sos_py.common.config import workspace_root
+
+
+class ModelMissing(RuntimeError):
+    pass
+
+
+def far_model_path(explicit: str | None = None) -> Path:
+    import yaml
+    if explicit:
+        return Path(explicit)
+    cands = []
+    try:
+        cfg = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml"))
+        cands.append(workspace_root() / cfg["model"])
+    except (OSError, KeyError, TypeError):
+        pass
+    cands.append(workspace_root() / "out" / "mission" / "far_library.npz")
+    for c in cands:
+        if c.is_file():
+            return c
+    raise ModelMissing(f"no far model for the object library (looked in {', '.join(map(str, cands))}); "
+                       "make one with ./sos train far --library --out "
+                       "py_nodes/sos_py/models/far_library.npz")
+
+
+def load_far_model(explicit: str | None = None):
+    from sos_py.far.model import ModelError, load
+    path = far_model_path(explicit)
+    try:
+        return load(path), path
+    except ModelError as e:
+        raise ModelMissing(str(e)) from None
+
+
+def interim_vop(class_name: str):
+    """A VOP from the object's shape until ``./sos train vop`` made one: uniform for symmetric
+    objects; for slim objects with a wide body, best facing the wide side (002 Fig. 4a)."""
+    from sos_py.sim.objects import get_class
+    from sos_py.vop.vop import Vop
+    cls = get_class(class_name)
+    edges = np.array([0.75, 1.0, 1.25, 1.5, 1.75, 2.0])
+    ang = (np.arange(36) + 0.5) * 10.0
+    ring = np.array([0.92, 0.9, 0.85, 0.7, 0.5])
+    sx, sy, _ = cls.size
+    if cls.slim_wide:
+        # azimuth 0 faces the object's +x face; the wide face is the one with the larger extent
+        wide_x = sy >= sx
+        c = np.abs(np.cos(np.radians(ang))) if wide_x else np.abs(np.sin(np.radians(ang)))
+        prof = 0.45 + 0.5 * c
+    else:
+        prof = np.full(len(ang), 0.95)
+    p = np.clip(prof[:, None] * ring[None, :], 0, 1)
+    return Vop(class_name, 10.0, edges, p, provenance={"kind": "interim", "from": "sos_py.sim.objects "
+                                                       "symmetry/size metadata", "slim_wide": cls.slim_wide})
+
+
+def load_vops(classes) -> tuple[dict, dict]:
+    """(VOP per class, where each came from: 'trained <file>' or 'interim')."""
+    from sos_py.vop.config import vop_dir
+    from sos_py.vop.vop import Vop, VopError
+    out, src = {}, {}
+    d = vop_dir()
+    for c in classes:
+        for ext in (".json", ".npz"):
+            f = d / f"{c}{ext}"
+            if f.is_file():
+                try:
+                    out[c] = Vop.load(f)
+                    src[c] = f"trained {f}"
+                    break
+                except VopError:
+                    pass
+        if c not in out:
+            out[c] = interim_vop(c)
+            src[c] = "interim (shape metadata)"
+    return out, src
+
+
+def angle_deg(a: float) -> float:
+    return math.degrees(a) % 360.0

@@ -1,0 +1,1 @@
+"""Mission reports and pictures, from a live run or a recorded bag."""

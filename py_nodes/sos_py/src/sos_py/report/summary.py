@@ -1,0 +1,65 @@
+"""Score a mission against the simulator's ground truth and write its report (JSON, Markdown).
+
+Ground truth is read here and nowhere in the search pipeline: a claimed find is correct when
+the nearest true object within ``match_m`` of the claimed position is of the queried class.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+MATCH_M = 0.35
+
+
+def score(found: list[dict], truth: list[dict], queries: list[str], match_m: float = MATCH_M) -> dict:
+    """Adds ``correct``, ``truth_id`` and ``error_m`` to every find; returns the summary."""
+    for f in found:
+        best, bd = None, math.inf
+        for o in truth:
+            d = math.hypot(o["x"] - f["x"], o["y"] - f["y"])
+            if d < bd:
+                best, bd = o, d
+        f["truth_id"] = best["id"] if best is not None and bd <= match_m else None
+        f["truth_class"] = best["class_name"] if best is not None and bd <= match_m else None
+        f["error_m"] = round(bd, 3) if best is not None else None
+        f["correct"] = bool(f["truth_class"] == f["query"])
+    got = {f["query"] for f in found if f["correct"]}
+    return {"recovered_all": set(queries) <= got,
+            "n_correct": sum(f["correct"] for f in found),
+            "false_claims": sum(not f["correct"] for f in found),
+            "object_accuracy": (sum(f["correct"] for f in found) / len(queries)) if queries else 0.0}
+
+
+def markdown(rep: dict) -> str:
+    lines = [f"# Search mission: {', '.join(rep['queries'])}", "",
+             f"- strategy: `{rep['strategy']}`, seed {rep['seed']}, status **{rep['status']}** "
+             f"({rep['message']})",
+             f"- recovered all queries correctly: **{'yes' if rep['recovered_all'] else 'no'}** "
+             f"({rep['n_correct']}/{len(rep['queries'])} correct, {rep['false_claims']} false claims)",
+             f"- path length {rep['path_length_m']:.2f} m, simulated time {rep['sim_s']:.1f} s, "
+             f"wall time {rep['wall_s']:.1f} s",
+             f"- recognitions {rep.get('recognitions', 0)}, viewpoints visited {rep.get('viewpoints_visited', 0)}",
+             "", "| query | object | position (m) | p | how | at (m) | correct | true class |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for f in rep["found"]:
+        lines.append(f"| {f['query']} | {f['object_id']} | ({f['x']:.2f}, {f['y']:.2f}) | "
+                     f"{f['probability']:.2f} | {f['how']} | {f['distance_m']:.1f} | "
+                     f"{'yes' if f['correct'] else 'NO'} | {f.get('truth_class')} |")
+    missing = [q for q in rep["queries"] if q not in {f["query"] for f in rep["found"]}]
+    if missing:
+        lines += ["", f"Not found: {', '.join(missing)}."]
+    if rep.get("interim"):
+        lines += ["", "Interim stand-ins used in this run: " + "; ".join(rep["interim"]) + "."]
+    lines += ["", "## Phases", ""]
+    for e in rep.get("events", [])[:400]:
+        lines.append(f"- t={e['t']:.1f} s, {e['path_length_m']:.1f} m, **{e['phase']}**: {e['message']}")
+    if rep.get("path_png"):
+        lines += ["", f"![path]({Path(rep['path_png']).name})"]
+    return "\n".join(lines) + "\n"
+
+
+def write(out_dir: Path, rep: dict) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "report.json").write_text(json.dumps(rep, indent=1))
+    (out_dir / "report.md").write_text(markdown(rep))

@@ -1,0 +1,252 @@
+"""The mission loop with fake ports: strategies, alternates after failure, cancel, bad input."""
+import math
+import threading
+
+import numpy as np
+import pytest
+
+from sos_py.mission.core import Mission
+from sos_py.mission.model import Blob, MissionInputError, MissionParams, NavOutcome, Recognition
+from sos_py.nav.grid import Grid
+from sos_py.vop.vop import uniform_vop
+
+KNOWN = ["shampoo_bottle", "cookie_pack", "tool_pack", "soda_can", "cup"]
+
+
+class FakePorts:
+    """Teleporting robot on an all-free 10 x 8 m grid; blobs with fixed EPs; a recognizer that
+    fails ``fail_first[obj]`` times before it answers the object's true class."""
+
+    def __init__(self, objects, eps, fail_first=None, n_points=0):
+        self.objects = objects                     # id -> (class, x, y)
+        self.eps = eps                             # id -> {query: EP}
+        self.fail_first = dict(fail_first or {})
+        self.pose = (0.0, 0.0, 0.0)
+        self.travelled = 0.0
+        self.t = 0.0
+        self.goals = []
+        self.recognized = []
+        self.n_points = n_points
+        self.on_navigate = None
+        self._grid = Grid(np.zeros((160, 200), np.int8), 0.05, -1.0, -4.0)
+
+    def blobs(self):
+        return [Blob(i, x, y, 0.05, self.n_points, math.hypot(x - self.pose[0], y - self.pose[1]), 5,
+                     dict(self.eps.get(i, {})), {q: 0.0 for q in self.eps.get(i, {})})
+                for i, (c, x, y) in self.objects.items()]
+
+    def grid(self):
+        return self._grid
+
+    def robot_pose(self):
+        return self.pose
+
+    def distance_travelled(self):
+        return self.travelled
+
+    def time(self):
+        return self.t
+
+    def navigate_to(self, pose, stop):
+        if self.on_navigate:
+            self.on_navigate()
+        if stop():
+            return NavOutcome(False, "stopped")
+        d = math.hypot(pose[0] - self.pose[0], pose[1] - self.pose[1])
+        self.travelled += d
+        self.t += d / 0.4 + 1.0
+        self.pose = tuple(pose)
+        self.goals.append(tuple(pose))
+        return NavOutcome(True)
+
+    def approach(self, poses, frames, stop):
+        return self.navigate_to(poses[-1], stop)
+
+    def recognize(self, oid, xy, queries):
+        self.recognized.append(oid)
+        if self.fail_first.get(oid, 0) > 0:
+            self.fail_first[oid] -= 1
+            return Recognition(None, 0.0, n_points=300, message="not recognised")  # seen, not known
+        # the object nearest the position asked about (the oracle's objects have no track id)
+        c, x, y = min(self.objects.values(), key=lambda o: math.hypot(o[1] - xy[0], o[2] - xy[1]))
+        cls = c if math.hypot(x - xy[0], y - xy[1]) < 0.3 else None
+        return Recognition(cls, 0.9, {cls: 0.9}, 500, 1, xy)
+
+    def known_objects(self):
+        return KNOWN
+
+    def publish(self, kind, data):
+        pass
+
+    def truth(self):
+        return [(c, x, y, 0.0) for c, x, y in self.objects.values()]
+
+
+def vops():
+    return {q: uniform_vop(q, 0.9, edges_m=(0.75, 1.0, 1.25)) for q in KNOWN}
+
+
+def run(ports, queries, strategy, **kw):
+    p = MissionParams(strategy=strategy, budget_m=kw.pop("budget_m", 80.0), min_blob_views=1, **kw)
+    m = Mission(ports, queries, p, vops())
+    return m, m.run()
+
+
+def scene():
+    # object 1 is the shampoo (EP high), 2 a look-alike (EP high too), 3 the cookie pack, 4 clutter
+    objects = {1: ("shampoo_bottle", 6.0, 2.0), 2: ("soda_can", 2.0, 1.0),
+               3: ("cookie_pack", 4.0, -2.0), 4: ("cup", 1.5, -0.5)}
+    eps = {1: {"shampoo_bottle": 0.8, "cookie_pack": 0.1}, 2: {"shampoo_bottle": 0.6, "cookie_pack": 0.05},
+           3: {"shampoo_bottle": 0.05, "cookie_pack": 0.9}, 4: {"shampoo_bottle": 0.01, "cookie_pack": 0.02}}
+    # clutter spread over the room: greedy looks at it, the far guess rules it out
+    for k, (x, y) in enumerate([(1.0, -2.5), (3.0, 2.5), (5.0, 0.0), (7.0, -2.5), (2.5, -1.5)]):
+        objects[10 + k] = ("cup", x, y)
+        eps[10 + k] = {"shampoo_bottle": 0.02, "cookie_pack": 0.03}
+    return objects, eps
+
+
+@pytest.mark.parametrize("strategy", ["greedy", "gmm", "gmm_vop", "multiview", "full", "pomdp", "oracle"])
+def test_every_strategy_finds_both(strategy):
+    objects, eps = scene()
+    ports = FakePorts(objects, eps)
+    m, res = run(ports, ["shampoo_bottle", "cookie_pack"], strategy)
+    assert res.status == "succeeded", res.message
+    if strategy != "oracle":
+        assert {(f.query, f.object_id) for f in res.found} == {("shampoo_bottle", 1), ("cookie_pack", 3)}
+    assert res.recovered_all
+
+
+def test_far_guess_strategies_skip_clutter_greedy_does_not():
+    objects, eps = scene()
+    g = FakePorts(objects, eps)
+    run(g, ["shampoo_bottle", "cookie_pack"], "greedy")
+    f = FakePorts(objects, eps)
+    run(f, ["shampoo_bottle", "cookie_pack"], "full")
+    assert 4 in g.recognized          # greedy visits the nearest object, the cup
+    assert 4 not in f.recognized      # the far guess ruled the cup out
+    assert f.travelled < g.travelled
+
+
+def test_gmm_visits_nearest_candidate_first():
+    objects, eps = scene()
+    ports = FakePorts(objects, eps)
+    run(ports, ["shampoo_bottle", "cookie_pack"], "gmm")
+    assert ports.recognized[0] == 2   # the look-alike at 2.2 m before the shampoo at 6.3 m
+
+
+def test_full_follows_alternate_after_failure():
+    objects = {1: ("shampoo_bottle", 3.0, 0.0)}
+    eps = {1: {"shampoo_bottle": 0.9}}
+    ports = FakePorts(objects, eps, fail_first={1: 1})
+    m, res = run(ports, ["shampoo_bottle"], "full")
+    assert res.status == "succeeded"
+    assert ports.recognized == [1, 1]                       # a second viewpoint of the same object
+    msgs = [e.message for e in res.events if e.phase == "plan"]
+    assert any("precomputed alternate" in s for s in msgs)
+    assert sum(1 for s in msgs if s.startswith("decision graph")) == 1   # no replanning
+
+
+def test_failure_lowers_belief_and_single_look_strategies_give_up():
+    objects = {1: ("shampoo_bottle", 3.0, 0.0)}
+    eps = {1: {"shampoo_bottle": 0.9}}
+    ports = FakePorts(objects, eps, fail_first={1: 1})
+    m, res = run(ports, ["shampoo_bottle"], "gmm_vop", budget_m=30.0)
+    assert ports.recognized == [1]                          # checked once, no decision graph
+    assert not res.recovered_all
+    b = ports.blobs()[0]
+    assert m.ep(b, "shampoo_bottle") == 0.0
+
+
+def test_direct_recognition_when_cloud_is_clear():
+    objects = {1: ("shampoo_bottle", 1.2, 0.0)}
+    ports = FakePorts(objects, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900)
+    assert res.found[0].how == "direct"
+    assert ports.travelled == 0.0
+
+
+def test_cancel_stops_the_mission():
+    objects, eps = scene()
+    ports = FakePorts(objects, eps)
+    p = MissionParams(strategy="full", min_blob_views=1)
+    m = Mission(ports, ["shampoo_bottle", "cookie_pack"], p, vops())
+    ports.on_navigate = m.cancel
+    res = m.run()
+    assert res.status == "cancelled"
+    assert res.events[-1].phase == "done"
+
+
+def test_cancel_from_another_thread():
+    objects, eps = scene()
+    ports = FakePorts(objects, {k: {} for k in eps})   # nothing promising: explores forever
+    p = MissionParams(strategy="full", min_blob_views=1, max_iterations=10000, budget_m=1e4, budget_s=1e6)
+    m = Mission(ports, ["shampoo_bottle"], p, vops())
+    timer = threading.Timer(0.5, m.cancel)
+    timer.start()
+    res = m.run()
+    timer.cancel()
+    assert res.status in ("cancelled", "exhausted")
+
+
+def test_budget_ends_the_mission():
+    objects, eps = scene()
+    ports = FakePorts(objects, eps, fail_first={1: 10, 2: 10})
+    m, res = run(ports, ["shampoo_bottle", "cookie_pack"], "full", budget_m=5.0)
+    assert res.status in ("budget", "exhausted")
+    assert not res.recovered_all
+
+
+@pytest.mark.parametrize("queries,budget,msg", [
+    (["no_such_thing"], 60.0, "unknown query 'no_such_thing'"),
+    ([], 60.0, "no queries"),
+    (["cup", "cup"], 60.0, "distinct"),
+    (["cup"], 0.0, "time budget must be > 0"),
+])
+def test_bad_input_rejected(queries, budget, msg):
+    ports = FakePorts({}, {})
+    with pytest.raises(MissionInputError, match=msg):
+        Mission(ports, queries, MissionParams(budget_s=budget), vops())
+
+
+def test_unknown_strategy_rejected():
+    with pytest.raises(MissionInputError, match="unknown strategy 'fastest'"):
+        MissionParams(strategy="fastest")
+
+
+def test_nothing_at_a_viewpoint_rules_the_blob_out_and_replans():
+    objects = {1: ("shampoo_bottle", 3.0, 0.0), 2: ("shampoo_bottle", 5.0, 2.0)}
+    ports = FakePorts(objects, {1: {"shampoo_bottle": 0.95}, 2: {"shampoo_bottle": 0.9}})
+    real = ports.recognize
+
+    def phantom(oid, xy, queries):       # blob 1 is a phantom: no return near it
+        if oid == 1:
+            ports.recognized.append(oid)
+            return Recognition(None, 0.0, n_points=0, message="no object cluster")
+        return real(oid, xy, queries)
+    ports.recognize = phantom
+    m, res = run(ports, ["shampoo_bottle"], "full")
+    assert res.recovered_all and res.found[0].object_id == 2
+    assert ports.recognized.count(1) == 1            # not visited again from other viewpoints
+
+
+def test_fallback_threshold_finds_a_look_alike_the_far_guess_got_wrong():
+    # the shampoo looked like the cookie pack from far; once the cookie pack is found elsewhere
+    # and nothing is left at 0.45, the renormalized EP (0.077) passes the fallback threshold
+    objects = {1: ("cookie_pack", 2.0, 0.0), 2: ("shampoo_bottle", 4.0, 1.0)}
+    eps = {1: {"cookie_pack": 0.95, "shampoo_bottle": 0.01},
+           2: {"cookie_pack": 0.987, "shampoo_bottle": 0.001}}
+    ports = FakePorts(objects, eps)
+    m, res = run(ports, ["cookie_pack", "shampoo_bottle"], "full")
+    assert res.recovered_all
+    assert any("looking at blobs with EP" in e.message for e in res.events)
+    m2, res2 = run(FakePorts(objects, eps), ["cookie_pack", "shampoo_bottle"], "full",
+                   fallback_ep_threshold=0.0)
+    assert not res2.recovered_all
+
+
+def test_oracle_that_cannot_recognise_does_not_claim_success():
+    objects, eps = scene()
+    ports = FakePorts(objects, eps, fail_first={-1: 100, -2: 100})   # the oracle's objects
+    m, res = run(ports, ["shampoo_bottle", "cookie_pack"], "oracle")
+    assert res.status == "exhausted" and not res.found
+    assert not any(e.phase == "explore" for e in res.events)

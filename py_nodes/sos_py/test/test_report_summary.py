@@ -1,0 +1,82 @@
+"""Mission reports: scoring against ground truth, Markdown, the path picture, bag round trip."""
+import json
+
+import pytest
+
+from sos_py.mission.model import Event, Found
+from sos_py.report.summary import markdown, score
+
+TRUTH = [{"id": 1, "class_name": "shampoo_bottle", "x": 2.0, "y": 1.0, "yaw": 0.0},
+         {"id": 2, "class_name": "cookie_pack", "x": 4.0, "y": -1.0, "yaw": 1.0},
+         {"id": 3, "class_name": "soda_can", "x": 4.1, "y": 1.5, "yaw": 0.0}]
+
+
+def test_score_marks_right_and_wrong_claims():
+    found = [{"query": "shampoo_bottle", "x": 2.1, "y": 1.05},     # right object, 11 cm off
+             {"query": "cookie_pack", "x": 4.05, "y": 1.45}]       # claimed the soda can
+    s = score(found, TRUTH, ["shampoo_bottle", "cookie_pack"])
+    assert [f["correct"] for f in found] == [True, False]
+    assert found[1]["truth_class"] == "soda_can"
+    assert s == {"recovered_all": False, "n_correct": 1, "false_claims": 1, "object_accuracy": 0.5}
+
+
+def test_score_claim_far_from_any_object_is_wrong():
+    found = [{"query": "shampoo_bottle", "x": 3.0, "y": 1.0}]
+    s = score(found, TRUTH, ["shampoo_bottle"])
+    assert not found[0]["correct"] and found[0]["truth_id"] is None
+    assert s["false_claims"] == 1 and not s["recovered_all"]
+
+
+def test_markdown_lists_finds_and_missing():
+    found = [{"query": "shampoo_bottle", "object_id": 4, "x": 2.0, "y": 1.0, "probability": 0.9,
+              "how": "viewpoint", "distance_m": 3.2, "correct": True, "truth_class": "shampoo_bottle"}]
+    rep = {"queries": ["shampoo_bottle", "cookie_pack"], "strategy": "full", "seed": 1, "status": "budget",
+           "message": "m", "recovered_all": False, "n_correct": 1, "false_claims": 0, "path_length_m": 3.2,
+           "sim_s": 20.0, "wall_s": 5.0, "found": found, "events": [Event("plan", "x").to_dict()]}
+    md = markdown(rep)
+    assert "| shampoo_bottle | 4 |" in md and "Not found: cookie_pack." in md
+
+
+def test_path_picture(tmp_path):
+    pytest.importorskip("matplotlib")
+    from sos_py.report.draw import draw_mission
+    out = tmp_path / "path.png"
+    visits = [{"pose": [1.0, 1.0, 0.0], "xy": [2.0, 1.0], "label": "shampoo_bottle", "prob": 0.9, "found": True}]
+    draw_mission(out, (-1, -3, 8, 3), [{"kind": "table", "x": 5, "y": 2, "yaw": 0.3, "size": [0.8, 1.2, 0.7]}],
+                 TRUTH, [(0, 0, 0), (1, 1, 0)], visits, [{"x": 2.0, "y": 1.0, "correct": True}],
+                 ["shampoo_bottle"], None, "t")
+    import cv2
+    img = cv2.imread(str(out))
+    assert img is not None and img.shape[0] > 400 and img.std() > 10
+
+
+def test_bag_round_trip(tmp_path):
+    pytest.importorskip("rosbag")
+    try:
+        import sos_msgs.msg  # noqa: F401
+    except ImportError:
+        pytest.skip("sos_msgs is not built (run ./sos setup)")
+    import numpy as np
+
+    from sos_py.mission.record import BagRecorder
+    from sos_py.nav.grid import Grid
+    from sos_py.report.inspect import read_bag, rebuild
+    from types import SimpleNamespace
+    bag = tmp_path / "m.bag"
+    rec = BagRecorder(bag)
+    g = Grid(np.zeros((20, 30), np.int8), 0.1, -1.0, -1.0)
+    rec.grid_fn, rec.path_fn = (lambda: g), (lambda: [(0, 0, 0), (1, 0, 0)])
+    rec.string("/mission/meta", {"strategy": "full", "seed": 3, "queries": ["shampoo_bottle"]}, 0.0)
+    rec.truth([SimpleNamespace(id=1, class_name="shampoo_bottle", x=2.0, y=1.0, yaw=0.0, size=(0.05, 0.05, 0.2))])
+    rec.pose((0.0, 0.0, 0.0), 0.5)
+    rec.pose((1.0, 0.0, 0.0), 3.0)
+    f = Found("shampoo_bottle", 7, 2.05, 1.0, 0.8, "viewpoint", 1.0, 3.0)
+    rec.event(Event("recognize", "found shampoo_bottle", 3.0, 1.0, {"found": True}), "full",
+              ["shampoo_bottle"], [f], 900.0)
+    rec.event(Event("done", "succeeded: found all 1 queries", 3.5, 1.0), "full", ["shampoo_bottle"], [f], 900.0)
+    rec.close(3.5)
+    rep = rebuild(read_bag(bag))
+    assert rep["strategy"] == "full" and rep["recovered_all"] is True
+    assert rep["found"][0]["correct"] and abs(rep["path_length_m"] - 1.0) < 1e-6
+    assert rep["status"] == "succeeded"
+    json.dumps(rep)

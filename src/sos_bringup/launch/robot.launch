@@ -1,0 +1,31 @@
+<launch>
+  <!-- The search stack on the real TurtleBot 2 with a Kinect: the same nodes as in simulation
+       (search.launch sim:=false) on the drivers' topics. The Kobuki and OpenNI driver launch
+       files are included when those packages are installed (turtlebot_bringup / openni_launch,
+       not in Debian: build them from source into the workspace); otherwise start the drivers
+       yourself so that camera/rgb/image_raw, camera/depth_registered/points, odom and tf
+       (odom -> base_footprint -> camera_rgb_optical_frame) exist. -->
+  <arg name="drivers" default="false" doc="true: include turtlebot_bringup minimal.launch and openni_launch"/>
+  <arg name="strategy" default="full"/>
+  <arg name="gui" default="false"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env HOME)/sos_mission.bag"/>
+
+  <param name="/use_sim_time" value="false"/>
+  <group if="$(arg drivers)">
+    <include file="$(find turtlebot_bringup)/launch/minimal.launch"/>
+    <include file="$(find openni_launch)/launch/openni.launch">
+      <arg name="depth_registration" value="true"/>
+    </include>
+  </group>
+
+  <include file="$(find sos_bringup)/launch/search.launch">
+    <arg name="sim" value="false"/>
+    <arg name="strategy" value="$(arg strategy)"/>
+    <arg name="cmd_vel" value="mobile_base/commands/velocity"/>
+    <arg name="camera" value="camera"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+</launch>

@@ -1,0 +1,62 @@
+<launch>
+  <!-- The whole search stack: simulator (sim:=true) or the robot's drivers (robot.launch sets
+       sim:=false), floor segmentation, far guess, near recognition, OctoMap mapping, navigation
+       and the executive serving the FindObjects action `find_objects`. Perception nodes respawn;
+       the executive keeps its mission beliefs across their restarts.
+       Send a goal:  rostopic pub -1 /find_objects/goal sos_msgs/FindObjectsActionGoal
+                     '{goal: {queries: [shampoo_bottle, cookie_pack, tool_pack], time_budget_s: 900}}' -->
+  <arg name="sim" default="true" doc="true: the PyBullet simulator; false: real TurtleBot 2 + Kinect topics"/>
+  <arg name="seed" default="1" doc="arena seed (sim only)"/>
+  <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="queries placed in the arena (sim only)"/>
+  <arg name="strategy" default="full" doc="default strategy of the executive (a goal may name another)"/>
+  <arg name="gui" default="false" doc="rviz with rviz/mission.rviz"/>
+  <arg name="record" default="false" doc="record the mission (record.launch) to bag:=..."/>
+  <arg name="bag" default="$(env HOME)/sos_mission.bag"/>
+  <arg name="map_frame" default="odom"/>
+  <arg name="cmd_vel" default="cmd_vel" doc="robot: mobile_base/commands/velocity"/>
+  <arg name="camera" default="camera" doc="camera namespace (Kinect driver or simulator)"/>
+
+  <include if="$(arg sim)" file="$(find sos_bringup)/launch/sim.launch">
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="queries" value="$(arg queries)"/>
+    <arg name="cmd_vel" value="$(arg cmd_vel)"/>
+    <arg name="gui" value="false"/>
+  </include>
+
+  <node pkg="sos_py" type="floor_segmenter" name="floor_segmenter" output="screen" respawn="true">
+    <remap from="image" to="$(arg camera)/rgb/image_raw"/>
+    <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
+    <remap from="depth" to="$(arg camera)/depth_registered/image_raw"/>
+    <remap from="floor_objects" to="detections"/>
+  </node>
+
+  <node pkg="sos_py" type="far_guess" name="far_guess" output="screen" respawn="true">
+    <rosparam command="load" file="$(find sos_py)/config/far.yaml"/>
+    <param name="queries" value="$(arg queries)"/>
+    <remap from="image" to="$(arg camera)/rgb/image_raw"/>
+  </node>
+
+  <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">
+    <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
+  </node>
+
+  <include file="$(find sos_bringup)/launch/mapping.launch">
+    <arg name="cloud" value="$(arg camera)/depth_registered/points"/>
+    <arg name="frame_id" value="$(arg map_frame)"/>
+  </include>
+  <include file="$(find sos_bringup)/launch/navigation.launch">
+    <arg name="global_frame" value="$(arg map_frame)"/>
+    <arg name="cmd_vel" value="$(arg cmd_vel)"/>
+  </include>
+
+  <node pkg="sos_py" type="executive" name="executive" output="screen">
+    <rosparam command="load" file="$(find sos_py)/config/mission.yaml"/>
+    <param name="mission/strategy" value="$(arg strategy)"/>
+    <param name="map_frame" value="$(arg map_frame)"/>
+  </node>
+
+  <include if="$(arg record)" file="$(find sos_bringup)/launch/record.launch">
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find sos_bringup)/rviz/mission.rviz"/>
+</launch>

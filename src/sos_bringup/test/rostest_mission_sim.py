@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""rostest: a full search mission in the simulator recovers every query correctly within the
+budget; bad goals are aborted with a clear message; feedback arrives on phase changes."""
+import math
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+
+from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, GroundTruthObjectArray
+
+MATCH_M = 0.35
+
+
+class MissionSim(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
+        assert cls.client.wait_for_server(rospy.Duration(180)), "no find_objects action server"
+        cls.truth = rospy.wait_for_message("sim_ground_truth/objects", GroundTruthObjectArray, timeout=120)
+
+    def send(self, queries, budget, timeout=60.0, feedback=None):
+        self.client.send_goal(FindObjectsGoal(queries=queries, time_budget_s=budget),
+                              feedback_cb=feedback)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(timeout)), "no result in time")
+        return self.client.get_state(), self.client.get_result()
+
+    def test_1_bad_goals_rejected(self):
+        for queries, budget, words in ((["no_such_object"], 60.0, "unknown query"),
+                                       ([], 60.0, "no queries"),
+                                       (["cup"], 0.0, "budget")):
+            state, res = self.send(queries, budget)
+            self.assertEqual(state, GoalStatus.ABORTED, f"{queries}, {budget}: not aborted")
+            self.assertIn(words, res.message)
+
+    def test_2_full_mission(self):
+        queries = rospy.get_param("~queries").split(",")
+        budget = float(rospy.get_param("~time_budget_s"))
+        phases = []
+        state, res = self.send(queries, budget, timeout=budget * 2 + 120,
+                               feedback=lambda fb: phases.append(fb.phase))
+        self.assertEqual(state, GoalStatus.SUCCEEDED, res.message)
+        self.assertTrue(res.all_found, res.message)
+        self.assertLessEqual(res.elapsed_s, budget)
+        for f in res.found:
+            near = min(self.truth.objects, key=lambda o: math.hypot(o.pose.position.x - f.position.point.x,
+                                                                    o.pose.position.y - f.position.point.y))
+            d = math.hypot(near.pose.position.x - f.position.point.x, near.pose.position.y - f.position.point.y)
+            self.assertLess(d, MATCH_M, f"{f.query}: no object within {MATCH_M} m of the claim")
+            self.assertEqual(near.class_name, f.query, f"{f.query}: claimed a {near.class_name}")
+        self.assertEqual(sorted(f.query for f in res.found), sorted(queries))
+        for p in ("detect", "plan", "navigate", "recognize"):
+            self.assertIn(p, phases, f"no feedback for phase {p}")
+
+
+if __name__ == "__main__":
+    rospy.init_node("rostest_mission_sim")
+    rostest.rosrun("sos_bringup", "mission_sim", MissionSim)
