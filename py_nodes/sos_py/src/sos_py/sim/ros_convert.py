@@ -6,7 +6,6 @@ recorder writes bags offline. The messages are the ones the `simulator` node pub
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 
 import genpy
 import numpy as np
@@ -16,6 +15,7 @@ from sensor_msgs.msg import CameraInfo, Image
 from sos_msgs.msg import GroundTruthObject, GroundTruthObjectArray
 
 from sos_py.common.camera import PinholeCamera
+from sos_py.sim.urdf import joint_chain
 
 # frame names of the simulator node's defaults (its ~frames/* parameters)
 FRAMES = {"odom": "odom", "base": "base_footprint", "camera": "camera_rgb_optical_frame",
@@ -117,30 +117,12 @@ def odom_transform(odom: Odometry) -> TransformStamped:
 def urdf_fixed_chain(urdf_xml: str, root: str, link: str, t: genpy.Time) -> list[TransformStamped]:
     """The fixed joints from ``root`` down to ``link`` as static transforms (what
     robot_state_publisher puts on /tf_static); ValueError if the chain is broken or not fixed."""
-    try:
-        robot = ET.fromstring(urdf_xml)
-    except ET.ParseError as e:
-        raise ValueError(f"robot description is not valid XML: {e}") from None
-    joints = {}
-    for j in robot.findall("joint"):
-        child, parent = j.find("child"), j.find("parent")
-        if child is not None and parent is not None:
-            joints[child.get("link")] = j
     out = []
-    cur = link
-    while cur != root:
-        j = joints.get(cur)
-        if j is None:
-            raise ValueError(f"link '{link}' is not below '{root}' in the robot description")
-        if j.get("type") != "fixed":
-            raise ValueError(f"joint '{j.get('name')}' between '{root}' and '{link}' is not fixed")
-        o = j.find("origin")
-        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
-        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
-        parent = j.find("parent").get("link")
-        out.append(transform(parent, cur, xyz, rpy_quat(*rpy), t))
-        cur = parent
-    return out[::-1]
+    for j in joint_chain(urdf_xml, root, link):
+        if j["type"] != "fixed":
+            raise ValueError(f"joint '{j['name']}' between '{root}' and '{link}' is not fixed")
+        out.append(transform(j["parent"], j["child"], j["xyz"], rpy_quat(*j["rpy"]), t))
+    return out
 
 
 def ground_truth_objects(truth, frame_id: str, t: genpy.Time) -> GroundTruthObjectArray:

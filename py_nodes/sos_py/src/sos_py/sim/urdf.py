@@ -16,8 +16,9 @@ def _rpy(r: float, p: float, y: float) -> np.ndarray:
     return Rz @ Ry @ Rx
 
 
-def link_transform(urdf_xml: str, root: str, link: str) -> np.ndarray:
-    """4x4 pose of ``link`` in ``root`` at zero joint angles (ValueError if not connected)."""
+def joint_chain(urdf_xml: str, root: str, link: str) -> list[dict]:
+    """Joints from ``root`` down to ``link``, root first: dicts with name, type, parent, child,
+    xyz and rpy of the joint origin (ValueError if the XML is bad or the link is not below root)."""
     try:
         robot = ET.fromstring(urdf_xml)
     except ET.ParseError as e:
@@ -27,7 +28,7 @@ def link_transform(urdf_xml: str, root: str, link: str) -> np.ndarray:
         child, parent = j.find("child"), j.find("parent")
         if child is not None and parent is not None:
             joints[child.get("link")] = j
-    T = np.eye(4)
+    chain = []
     cur = link
     while cur != root:
         j = joints.get(cur)
@@ -36,9 +37,19 @@ def link_transform(urdf_xml: str, root: str, link: str) -> np.ndarray:
         o = j.find("origin")
         xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
         rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        parent = j.find("parent").get("link")
+        chain.append({"name": j.get("name"), "type": j.get("type"), "parent": parent,
+                      "child": cur, "xyz": xyz, "rpy": rpy})
+        cur = parent
+    return chain[::-1]
+
+
+def link_transform(urdf_xml: str, root: str, link: str) -> np.ndarray:
+    """4x4 pose of ``link`` in ``root`` at zero joint angles (ValueError if not connected)."""
+    T = np.eye(4)
+    for j in joint_chain(urdf_xml, root, link):
         A = np.eye(4)
-        A[:3, :3] = _rpy(*rpy)
-        A[:3, 3] = xyz
-        T = A @ T
-        cur = j.find("parent").get("link")
+        A[:3, :3] = _rpy(*j["rpy"])
+        A[:3, 3] = j["xyz"]
+        T = T @ A
     return T
