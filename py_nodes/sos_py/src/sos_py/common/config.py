@@ -19,16 +19,24 @@ def workspace_root() -> Path:
     raise RuntimeError("cannot find the sos workspace root; set SOS_ROOT")
 
 
-def load_yaml(name: str) -> dict:
-    """Load ``catkin_ws_config/<name>`` (e.g. ``robot.yaml``) as a dict."""
-    path = workspace_root() / "catkin_ws_config" / name
+class ConfigError(ValueError):
+    """A parameter file is missing, unreadable or not a YAML mapping (the message names it)."""
+
+
+def read_yaml(path, what: str = "parameter file") -> dict:
+    """The mapping in the YAML file ``path``; ConfigError naming ``what`` and the path otherwise."""
     try:
         with open(path) as f:
             data = yaml.safe_load(f) or {}
     except OSError as e:
-        raise RuntimeError(f"cannot read parameter file {path}: {e.strerror}") from e
+        raise ConfigError(f"cannot read {what} {path}: {e.strerror}") from None
     except yaml.YAMLError as e:
-        raise RuntimeError(f"parameter file {path} is not valid YAML: {e}") from e
+        raise ConfigError(f"{what} {path} is not valid YAML: {e}") from None
     if not isinstance(data, dict):
-        raise RuntimeError(f"parameter file {path} must hold a mapping")
+        raise ConfigError(f"{what} {path} must hold a mapping")
     return data
+
+
+def load_yaml(name: str) -> dict:
+    """Load ``catkin_ws_config/<name>`` (e.g. ``robot.yaml``) as a dict."""
+    return read_yaml(workspace_root() / "catkin_ws_config" / name)

@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-import yaml
+from sos_py.common.config import read_yaml
 
 CONFIG = Path(__file__).resolve().parents[3] / "config" / "floor.yaml"
 
@@ -117,12 +117,5 @@ class FloorParams:
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> "FloorParams":
-        path = Path(path) if path else CONFIG
-        try:
-            with open(path) as f:
-                data = yaml.safe_load(f) or {}
-        except OSError as e:
-            raise ValueError(f"cannot read floor parameters {path}: {e.strerror}") from e
-        except yaml.YAMLError as e:
-            raise ValueError(f"floor parameters {path} are not valid YAML: {e}") from e
+        data = read_yaml(Path(path) if path else CONFIG, "floor parameters")
         return cls.from_dict(data.get("floor", data))

@@ -121,18 +121,14 @@ class PlannerConfig:
 
 def load_config(path: str | None = None) -> PlannerConfig:
     """``py_nodes/sos_py/config/plan.yaml`` (or ``path``) as a PlannerConfig."""
-    import yaml
+    from sos_py.common.config import ConfigError, read_yaml, workspace_root
 
     if path is None:
-        from sos_py.common.config import workspace_root
         path = str(workspace_root() / "py_nodes" / "sos_py" / "config" / "plan.yaml")
     try:
-        with open(path) as f:
-            data = yaml.safe_load(f) or {}
-    except OSError as e:
-        raise PlanInputError(f"cannot read planner parameters {path}: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        raise PlanInputError(f"planner parameters {path} are not valid YAML: {e}") from None
+        data = read_yaml(path, "planner parameters")
+    except ConfigError as e:
+        raise PlanInputError(str(e)) from None
     return PlannerConfig.from_dict(data.get("planner", data))
 
 
