@@ -1,5 +1,6 @@
 #include "sos_cpp/near/cloud.h"
 
+#include <pcl/filters/voxel_grid.h>
 #include <pcl/io/pcd_io.h>
 
 #include <time.h>
@@ -22,6 +23,16 @@ Cloud::Ptr finitePoints(const Cloud& in) {
   out->header = in.header;
   out->sensor_origin_ = in.sensor_origin_;
   out->sensor_orientation_ = in.sensor_orientation_;
+  return out;
+}
+
+Cloud::Ptr voxelDownsample(const Cloud::Ptr& in, float leaf) {
+  if (leaf <= 0.0f) return in;
+  Cloud::Ptr out(new Cloud);
+  pcl::VoxelGrid<PointT> grid;
+  grid.setInputCloud(in);
+  grid.setLeafSize(leaf, leaf, leaf);
+  grid.filter(*out);
   return out;
 }
 

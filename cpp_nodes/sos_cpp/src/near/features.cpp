@@ -3,7 +3,6 @@
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/features/pfhrgb.h>
 #include <pcl/features/shot_omp.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/keypoints/harris_3d.h>
 #include <pcl/keypoints/sift_keypoint.h>
 #include <pcl/search/kdtree.h>
@@ -170,15 +169,7 @@ void appendFinite(const pcl::PointCloud<Signature>& features, int dim, Getter hi
 Features computeFeatures(const Cloud& object, const FeatureParams& p) {
   Stopwatch watch;
   Features result;
-  Cloud::Ptr finite = finitePoints(object);
-  Cloud::Ptr cloud = finite;
-  if (p.voxel_leaf > 0.0f) {
-    cloud.reset(new Cloud);
-    pcl::VoxelGrid<PointT> grid;
-    grid.setInputCloud(finite);
-    grid.setLeafSize(p.voxel_leaf, p.voxel_leaf, p.voxel_leaf);
-    grid.filter(*cloud);
-  }
+  Cloud::Ptr cloud = voxelDownsample(finitePoints(object), p.voxel_leaf);
   if (cloud->size() < 10) throw InputError("the object has fewer than 10 points");
   result.n_points = cloud->size();
   const int threads = std::max(1, p.threads);

@@ -1,7 +1,6 @@
 #include "sos_cpp/near/registration.h"
 
 #include <pcl/common/transforms.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/registration/icp.h>
 
 namespace sos {
@@ -54,14 +53,7 @@ RegistrationResult registerFrames(const std::vector<Frame>& frames,
       *r.merged += *guess;
     }
   }
-  if (params.voxel_leaf > 0.0f && frames.size() > 1) {
-    Cloud::Ptr down(new Cloud);
-    pcl::VoxelGrid<PointT> grid;
-    grid.setInputCloud(r.merged);
-    grid.setLeafSize(params.voxel_leaf, params.voxel_leaf, params.voxel_leaf);
-    grid.filter(*down);
-    r.merged = down;
-  }
+  if (frames.size() > 1) r.merged = voxelDownsample(r.merged, params.voxel_leaf);
   // The merged cloud is in the fixed frame; its "sensor" is the last viewpoint (normals).
   r.merged->sensor_origin_.head<3>() = r.poses.back().translation();
   r.merged->sensor_origin_[3] = 0.0f;

@@ -2,7 +2,6 @@
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/filters/statistical_outlier_removal.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
@@ -30,14 +29,7 @@ SegmentationResult Segmenter::segment(const Cloud& input, const Roi& roi) const 
   Cloud::Ptr finite = finitePoints(input);
   result.input_points = finite->size();
 
-  Cloud::Ptr cloud = finite;
-  if (params_.voxel_leaf > 0.0f) {
-    cloud.reset(new Cloud);
-    pcl::VoxelGrid<PointT> grid;
-    grid.setInputCloud(finite);
-    grid.setLeafSize(params_.voxel_leaf, params_.voxel_leaf, params_.voxel_leaf);
-    grid.filter(*cloud);
-  }
+  Cloud::Ptr cloud = voxelDownsample(finite, params_.voxel_leaf);
   if (cloud->size() < 3) throw InputError("the cloud has fewer than 3 points");
 
   pcl::SACSegmentation<PointT> sac;

@@ -24,6 +24,9 @@ class InputError : public std::runtime_error {
 // Throws InputError when `in` is empty or has no finite point.
 Cloud::Ptr finitePoints(const Cloud& in);
 
+// `in` on a voxel grid of `leaf` metres (one point per voxel); `in` itself when leaf <= 0.
+Cloud::Ptr voxelDownsample(const Cloud::Ptr& in, float leaf);
+
 // Loads a PCD file with x, y, z and rgb/rgba fields. Throws InputError with a sentence
 // naming the file when it is missing, unreadable, or has no colour.
 Cloud::Ptr loadPcd(const std::string& path);
