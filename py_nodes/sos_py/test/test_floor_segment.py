@@ -99,7 +99,9 @@ def test_bare_floor_and_a_wall_give_no_wall_of_blobs(seg):
     assert len(res.objects) <= 1
 
 
-@pytest.mark.parametrize("case", ["sizes", "grey", "textureless", "no_motion", "empty"])
+@pytest.mark.parametrize("case", ["sizes", "grey", "textureless", "textureless_handheld",
+                                  "no_motion", "no_motion_mount", "no_motion_noisy",
+                                  "subpixel_motion", "empty"])
 def test_bad_input_gives_a_diagnostic_and_no_blobs(boxes_pair, seg, case):
     a, b, _, _, T21 = boxes_pair
     if case == "sizes":
@@ -110,8 +112,21 @@ def test_bad_input_gives_a_diagnostic_and_no_blobs(boxes_pair, seg, case):
         flat = Scene(boxes=BOXES[:2], texture_contrast=0.0)
         fa, fb, _, _, T = _pair(flat, supersample=1)
         args = (fa, fb, T, T_BO)
+    elif case == "textureless_handheld":
+        fa, fb, _, _, _ = _pair(Scene(boxes=BOXES[:2], texture_contrast=0.0), supersample=1)
+        args = (fa, fb, None, None)
     elif case == "no_motion":
         args = (b, b.copy(), None, None)
+    elif case == "no_motion_mount":
+        args = (b, b.copy(), None, T_BO)
+    elif case == "no_motion_noisy":       # a still camera: two exposures differ by sensor noise
+        rng = np.random.default_rng(3)
+        noisy = np.clip(b + rng.normal(0.0, 3.0, b.shape), 0, 255).astype(np.uint8)
+        args = (b, noisy, None, T_BO)
+    elif case == "subpixel_motion":       # 0.2 px: below what the homography can resolve
+        M = np.float32([[1, 0, 0.2], [0, 1, 0.2]])
+        args = (cv2.warpAffine(b, M, (b.shape[1], b.shape[0]), borderMode=cv2.BORDER_REFLECT),
+                b, None, None)
     else:
         args = (np.zeros((0, 0, 3), np.uint8), b, None, None)
     res = seg.segment(*args)
@@ -144,6 +159,18 @@ def test_cli_writes_exactly_the_issue_json(boxes_pair, tmp_path, capsys):
     rc = cli.main([str(f1), str(f2), "--json", str(out)])
     assert rc == 0
     assert all(o["ground_xy"] is None for o in json.loads(out.read_text())["objects"])
+
+
+@pytest.mark.parametrize("case", ["sizes", "no_motion"])
+def test_cli_bad_frame_pairs_give_a_diagnostic_and_no_objects(boxes_pair, tmp_path, capsys, case):
+    _, b, _, _, _ = boxes_pair
+    f1, f2, out = tmp_path / "f1.png", tmp_path / "f2.png", tmp_path / "o.json"
+    cv2.imwrite(str(f1), (cv2.resize(b, (320, 240)) if case == "sizes" else b)[:, :, ::-1])
+    cv2.imwrite(str(f2), b[:, :, ::-1])
+    assert cli.main([str(f1), str(f2), "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["objects"] == []
+    err = capsys.readouterr().err
+    assert ("differ in size" if case == "sizes" else "no motion") in err and "Traceback" not in err
 
 
 def test_cli_rejects_bad_arguments_without_traceback(tmp_path, capsys):

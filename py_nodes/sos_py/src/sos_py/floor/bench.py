@@ -21,7 +21,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .baseline import depth_clusters
+from sos_py.near.tools import ToolError
+
+from .baseline import CPP_METHOD, cpp_status, run_depth_baseline
 from .evaluate import score_frame
 from .params import FloorParams
 from .segmenter import FloorSegmenter
@@ -251,6 +253,9 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="GROUP_NAME=VALUE",
                     help="override a parameter, e.g. --set mrf_tau=3.5 (repeatable)")
     ap.add_argument("--no-depth", action="store_true", help="skip the depth-only baseline")
+    ap.add_argument("--depth-impl", choices=("auto", "cpp", "python"), default="auto",
+                    help="depth baseline: the C++ near library's sos_clusters (cpp), its Python "
+                    "fallback, or cpp when built (auto, default)")
     ap.add_argument("--json", required=True, help="output JSON")
     a = ap.parse_args(argv)
     try:
@@ -273,6 +278,18 @@ def main(argv: list[str]) -> int:
     except ImportError as e:
         print(f"sos bench segmentation: the simulator is not available ({e})", file=sys.stderr)
         return 3
+    depth_impl = a.depth_impl
+    if not a.no_depth and depth_impl != "python":
+        why = cpp_status()
+        if why and depth_impl == "cpp":
+            print(f"sos bench segmentation: {why}", file=sys.stderr)
+            return 3
+        if why:
+            print(f"sos bench segmentation: depth baseline falls back to Python: {why}",
+                  file=sys.stderr)
+            depth_impl = "python"
+        else:
+            depth_impl = "cpp"
     cv2.setNumThreads(1)
     configs = {"default": params}
     for v in variants:
@@ -282,6 +299,7 @@ def main(argv: list[str]) -> int:
     rows = {k: [] for k in configs}
     frames = {k: [] for k in configs}
     rows_d, frames_d = [], []
+    method_d = None
     ref = reference_slic_ms()
     t_start = time.time()
     for seed in seeds:
@@ -299,9 +317,12 @@ def main(argv: list[str]) -> int:
                 frames[name].append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
                                      "ms": r.ms, "diagnostic": r.diagnostic, "n_objects": len(r.objects)})
             if not a.no_depth:
-                t = time.thread_time()
-                cl = depth_clusters(f2.depth, f2.camera, T_bo)
-                ms = (time.thread_time() - t) * 1e3
+                try:
+                    cl, method_d, ms = run_depth_baseline(f2.depth, f2.rgb, f2.camera, T_bo,
+                                                          depth_impl)
+                except ToolError as e:
+                    print(f"sos bench segmentation: depth baseline: {e}", file=sys.stderr)
+                    return 3
                 sc = score_frame([(c.bbox, c.mask) for c in cl], [c.ground_xy for c in cl], ids, txy)
                 rows_d.extend(object_rows(f2, truth, T_bo, sc))
                 frames_d.append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
@@ -324,8 +345,11 @@ def main(argv: list[str]) -> int:
         s = summarize(rows_d, frames_d)
         s["reference_slic_ms"] = ref
         s["targets"] = targets(rows_d, s)
+        s["method"] = method_d
+        s["timing"] = ("CPU time: this thread + the sos_clusters process (start-up and PCD file "
+                       "included)" if method_d == CPP_METHOD else "CPU thread time")
         out["depth_baseline"] = s
-        print_table("depth-only baseline (RANSAC plane + Euclidean clusters)", s)
+        print_table(f"depth-only baseline (RANSAC plane + Euclidean clusters) by {method_d}", s)
     print(f"\nreference: SLIC 640x480 10 iterations = {ref:.0f} ms here (the issue quotes ~90 ms)")
     t = out["floor"]["default"]["targets"]
     print("targets:", json.dumps(t, default=lambda v: round(v, 3)))

@@ -74,3 +74,108 @@ def read_pcd_header(path: str | Path) -> dict[str, str]:
             if key == "DATA":
                 break
     return out
+
+
+def _lzf_decompress(src: bytes, size: int) -> bytes:
+    """LZF (liblzf), as PCD ``binary_compressed`` stores its data."""
+    out = bytearray()
+    i, n = 0, len(src)
+    while i < n:
+        ctrl = src[i]
+        i += 1
+        if ctrl < 32:                      # literal run of ctrl + 1 bytes
+            out += src[i:i + ctrl + 1]
+            i += ctrl + 1
+            continue
+        length = ctrl >> 5
+        if length == 7:
+            length += src[i]
+            i += 1
+        ref = len(out) - ((ctrl & 0x1F) << 8) - src[i] - 1
+        i += 1
+        length += 2
+        if ref < 0:
+            raise ValueError("corrupt LZF data")
+        if ref + length <= len(out):       # no overlap: one slice
+            out += out[ref:ref + length]
+        else:                              # overlapping back-reference repeats a pattern
+            for k in range(length):
+                out.append(out[ref + k])
+    if len(out) != size:
+        raise ValueError(f"LZF gave {len(out)} bytes, the header says {size}")
+    return bytes(out)
+
+
+def read_pcd(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """x y z and colour of a PCD file (ascii, binary or binary_compressed; rgb or rgba field).
+
+    Returns (HxWx3 float32 xyz with NaN where there is no point, HxWx3 uint8 RGB); an
+    unorganised cloud comes back as 1xN. Raises ValueError with one sentence when it cannot.
+    """
+    path = Path(path)
+    with open(path, "rb") as f:
+        raw = f.read()
+    head: dict[str, list[str]] = {}
+    pos = 0
+    while pos < len(raw):
+        end = raw.find(b"\n", pos)
+        if end < 0:
+            raise ValueError(f"{path}: PCD header without DATA line")
+        line = raw[pos:end].decode("ascii", errors="replace").strip()
+        pos = end + 1
+        if line and not line.startswith("#"):
+            key, *vals = line.split()
+            head[key.upper()] = vals
+            if key.upper() == "DATA":
+                break
+    try:
+        fields, sizes, types = head["FIELDS"], [int(s) for s in head["SIZE"]], head["TYPE"]
+        counts = [int(c) for c in head.get("COUNT", ["1"] * len(fields))]
+        width, height = int(head["WIDTH"][0]), int(head.get("HEIGHT", ["1"])[0])
+        mode = head["DATA"][0]
+    except (KeyError, ValueError, IndexError) as e:
+        raise ValueError(f"{path}: not a PCD header ({e})") from None
+    if not {"x", "y", "z"} <= set(fields):
+        raise ValueError(f"{path} has no x y z fields")
+    n = width * height
+    kinds = {("F", 4): "<f4", ("F", 8): "<f8", ("U", 1): "u1", ("U", 2): "<u2", ("U", 4): "<u4",
+             ("I", 1): "i1", ("I", 2): "<i2", ("I", 4): "<i4"}
+    dt = [(name, kinds[(t, s)], (c,)) if c > 1 else (name, kinds[(t, s)])
+          for name, t, s, c in zip(fields, types, sizes, counts)]
+    dt = [(f"_{k}" if d[0] == "_" else d[0],) + d[1:] for k, d in enumerate(dt)]  # PCL pads with "_"
+    dtype = np.dtype(dt)
+    body = raw[pos:]
+    if mode == "ascii":
+        vals = np.loadtxt(body.decode().splitlines(), dtype=np.float64, ndmin=2)
+        data = np.zeros(n, dtype)
+        col = 0
+        for name in dtype.names:
+            c = dtype[name].shape[0] if dtype[name].shape else 1
+            data[name] = vals[:, col] if c == 1 else vals[:, col:col + c]
+            col += c
+    elif mode == "binary":
+        data = np.frombuffer(body, dtype, n)
+    elif mode == "binary_compressed":
+        import struct
+        comp, size = struct.unpack("<II", body[:8])
+        buf = _lzf_decompress(body[8:8 + comp], size)
+        data = np.zeros(n, dtype)
+        off = 0
+        for name in dtype.names:    # column-major: all x, then all y, ...
+            fdt = dtype[name]
+            nbytes = fdt.itemsize * n
+            data[name] = np.frombuffer(buf, fdt.base, n * max(1, int(np.prod(fdt.shape))),
+                                       off).reshape(data[name].shape)
+            off += nbytes
+    else:
+        raise ValueError(f"{path}: unknown PCD DATA mode {mode}")
+    xyz = np.stack([data["x"], data["y"], data["z"]], -1).astype(np.float32).reshape(height, width, 3)
+    cname = "rgb" if "rgb" in fields else "rgba" if "rgba" in fields else None
+    if cname is None:
+        rgb = np.zeros((height, width, 3), np.uint8)
+    else:
+        v = np.ascontiguousarray(data[cname]).view(np.uint32) if data[cname].dtype.kind == "f" \
+            else data[cname].astype(np.uint32)
+        rgb = np.stack([(v >> 16) & 255, (v >> 8) & 255, v & 255], -1).astype(np.uint8)
+        rgb = rgb.reshape(height, width, 3)
+    return xyz, rgb
