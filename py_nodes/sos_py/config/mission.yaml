@@ -14,6 +14,11 @@ mission:
   multiview_views: 2        # viewpoints per candidate for 'multiview'
   step_m: 1.5               # m, finite step towards unresolved blobs (002 III step 5)
   unresolved_views: 3       # a blob seen fewer times from far is unresolved
+  structure_min_m: 0.6      # m, occupied run this long is a wall/furniture: blobs on it are no candidates
+  structure_margin_m: 0.1   # m, how close to structure a blob lies on it
+  frontier_min_cells: 20    # cells, shorter frontiers (depth shadows of small objects) are not explored
+  look_around: true         # turn on the spot at the start: far detection all around, no path
+  max_recognizer_failures: 3 # recognizer errors in a row (no model, no cloud) that end the mission
   min_blob_views: 1         # views before a blob is trusted as an object
   max_iterations: 200       # decision points per mission (safety net)
   planner_horizon: 6        # most visits along a branch of the decision graph

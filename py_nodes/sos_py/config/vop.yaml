@@ -19,7 +19,7 @@ vop:
     min_cluster_cells: 3    # cells, smaller clusters are ignored
     starts_per_cluster: 2   # start viewpoints sampled on each cluster's outer boundary
     start_separation_m: 0.3 # m, between start viewpoints of one cluster
-    inflate_m: 0.2          # m, robot footprint kept clear of non-free cells (Kobuki 0.177)
+    inflate_m: 0.25         # m, robot footprint kept clear of non-free cells (navigator: 0.177 + 0.05)
     max_steps: 60           # cells, longest approach trajectory
     step_tolerance: 0.05    # a step may lose this much potential (empirical VOPs are noisy)
     rb_frames: 4            # frames of eq. 6 along the approach (001 Fig. 7: 4 registered frames)

@@ -165,6 +165,46 @@ def test_direct_recognition_when_cloud_is_clear():
     assert ports.travelled == 0.0
 
 
+def test_direct_look_against_far_guess_is_confirmed_from_a_viewpoint():
+    # the far guess gave the query itself a low EP: a direct look still reads it, and the
+    # claim waits for a planned viewpoint instead of trusting one look against the far guess
+    objects = {1: ("shampoo_bottle", 1.5, 0.0)}
+    ports = FakePorts(objects, {1: {"shampoo_bottle": 0.01}}, n_points=2000)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900)
+    assert res.status == "succeeded", res.message
+    assert res.found[0].how == "viewpoint"
+    assert ports.recognized == [1, 1]
+    assert ports.travelled > 0.0
+    assert any("against the far guess" in e.message for e in res.events)
+
+
+def test_blob_on_a_wall_is_not_a_candidate():
+    objects = {1: ("shampoo_bottle", 3.0, 0.0), 2: ("shampoo_bottle", 5.0, 2.0)}
+    eps = {1: {"shampoo_bottle": 0.9}, 2: {"shampoo_bottle": 0.6}}
+    ports = FakePorts(objects, eps)
+    g = ports.grid()
+    row, col = g.to_cell(5.0, 2.0)
+    g.data[row, col - 20:col + 20] = 100          # a 2 m wall through blob 2
+    m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", min_blob_views=1), vops())
+    assert [b.id for b in m.candidates(ports.blobs())] == [1]
+    g.data[row, col - 20:col + 20] = 0
+    g.data[row, col - 2:col + 2] = 100            # 20 cm: the object itself, not structure
+    assert sorted(b.id for b in m.candidates(ports.blobs())) == [1, 2]
+
+
+def test_recognizer_errors_are_no_evidence_and_end_the_mission():
+    class Broken(FakePorts):
+        def recognize(self, oid, xy, queries):
+            self.recognized.append(oid)
+            return Recognition(None, 0.0, message="no model: set ~model_dir", failed=True)
+    objects = {1: ("shampoo_bottle", 3.0, 0.0)}
+    ports = Broken(objects, {1: {"shampoo_bottle": 0.9}})
+    m, res = run(ports, ["shampoo_bottle"], "full", max_recognizer_failures=2)
+    assert res.status == "error" and "no model" in res.message
+    assert len(ports.recognized) == 2
+    assert m.ep(ports.blobs()[0], "shampoo_bottle") == pytest.approx(0.9)   # no belief update
+
+
 def test_cancel_stops_the_mission():
     objects, eps = scene()
     ports = FakePorts(objects, eps)

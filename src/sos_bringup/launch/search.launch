@@ -15,6 +15,7 @@
   <arg name="map_frame" default="odom"/>
   <arg name="cmd_vel" default="cmd_vel" doc="robot: mobile_base/commands/velocity"/>
   <arg name="camera" default="camera" doc="camera namespace (Kinect driver or simulator)"/>
+  <arg name="near_model" default="$(find sos_cpp)/models/near_library" doc="near recognizer model (BoW + SVM) made by ./sos train near"/>
 
   <include if="$(arg sim)" file="$(find sos_bringup)/launch/sim.launch">
     <arg name="seed" value="$(arg seed)"/>
@@ -37,6 +38,7 @@
   </node>
 
   <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">
+    <param name="model_dir" value="$(arg near_model)"/>
     <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
   </node>
 

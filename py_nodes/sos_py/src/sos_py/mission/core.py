@@ -46,6 +46,10 @@ class Cancelled(Exception):
     pass
 
 
+class RecognizerDown(Exception):
+    """The near recognizer failed ``max_recognizer_failures`` times in a row."""
+
+
 class Mission:
     """One search mission. ``run()`` blocks until it ends; ``cancel()`` may come from any thread.
 
@@ -85,6 +89,9 @@ class Mission:
         self.relaxed = False        # nothing left at the EP threshold: the fallback threshold
         self._plan = None
         self._explorer = None
+        self._structure_seen: set[int] = set()
+        self.near_hint: dict[tuple[int, str], float] = {}   # direct looks disagreeing with far
+        self.recognizer_failures = 0
 
     # ------------------------------------------------------------------ control
     def cancel(self) -> None:
@@ -118,7 +125,7 @@ class Mission:
         if blob.id in self.found_objects or q in self.ruled_out.get(blob.id, ()):
             return 0.0
         if self.p.strategy in FAR_GUESS:
-            ep0 = float(blob.eps.get(q, 0.0))
+            ep0 = max(float(blob.eps.get(q, 0.0)), self.near_hint.get((blob.id, q), 0.0))
             # every query is there once: a blob that looked like a query found elsewhere is
             # not that one, so its belief goes to what is left
             gone = sum(float(blob.eps.get(f.query, 0.0)) for f in self.found)
@@ -136,10 +143,41 @@ class Mission:
         th = self.p.fallback_ep_threshold if self.relaxed else self.p.ep_threshold
         return {q: e for q, e in out.items() if e >= th}
 
+    def on_structure(self, blobs: list[Blob]) -> set[int]:
+        """Blobs lying on a mapped wall or piece of furniture: the foot of a wall passes the
+        floor segmenter's test from far, but a small object cannot be inside a large obstacle.
+        A connected run of occupied cells longer than ``structure_min_m`` is structure."""
+        from scipy import ndimage
+        g = self.ports.grid()
+        occ = np.asarray(g.data) >= 50
+        if not occ.any() or not blobs:
+            return set()
+        lab, n = ndimage.label(occ, structure=np.ones((3, 3), bool))
+        big = np.zeros(n + 1, bool)
+        for k, sl in enumerate(ndimage.find_objects(lab), start=1):
+            if sl is None:
+                continue
+            ext = max(sl[0].stop - sl[0].start, sl[1].stop - sl[1].start) * g.resolution
+            big[k] = ext >= self.p.structure_min_m
+        r = max(1, int(round(self.p.structure_margin_m / g.resolution)))
+        out = set()
+        for b in blobs:
+            row, col = g.to_cell(b.x, b.y)
+            r0, r1 = max(0, row - r), min(occ.shape[0], row + r + 1)
+            c0, c1 = max(0, col - r), min(occ.shape[1], col + r + 1)
+            if r0 < r1 and c0 < c1 and big[lab[r0:r1, c0:c1]].any():
+                out.add(b.id)
+        return out
+
     def candidates(self, blobs: list[Blob]) -> list[Blob]:
         out = []
+        structure = self.on_structure(blobs)
+        if structure - self._structure_seen:
+            self.emit("guess", f"object(s) {', '.join(map(str, sorted(structure - self._structure_seen)))} "
+                      f"lie on a mapped wall or furniture: not candidates")
+            self._structure_seen |= structure
         for b in blobs:
-            if b.id in self.found_objects or b.n_views < self.p.min_blob_views:
+            if b.id in self.found_objects or b.n_views < self.p.min_blob_views or b.id in structure:
                 continue
             if self.p.strategy in FAR_GUESS:
                 if self.similar(b):
@@ -150,6 +188,18 @@ class Mission:
 
     def _register(self, obj: int, xy, rec: Recognition, rb: dict, how: str, pose) -> bool:
         """Claim a find or update the object's belief after a failure. True on a find."""
+        if rec.failed:
+            # the recognizer could not run: no evidence; after a few in a row the mission
+            # stops instead of driving around without a recognizer
+            self.recognizer_failures += 1
+            self.direct_done.discard(int(obj))
+            self.emit("recognize", f"object {obj}: the near recognizer failed ({rec.message}); "
+                      f"no belief update ({self.recognizer_failures} in a row)", object_id=int(obj),
+                      found=False, error=rec.message)
+            if self.recognizer_failures >= self.p.max_recognizer_failures:
+                raise RecognizerDown(rec.message)
+            return False
+        self.recognizer_failures = 0
         self.n_recognitions += 1
         visit = {"object_id": int(obj), "xy": [float(xy[0]), float(xy[1])],
                  "pose": [float(v) for v in pose], "label": rec.label, "prob": float(rec.probability),
@@ -194,21 +244,34 @@ class Mission:
         """002 III step 2: a blob with a clear cloud (C_s >= C_t) is recognised where it is."""
         if self.p.strategy == "oracle":
             return
+        structure = self.on_structure(blobs)
         for b in blobs:
             if not self.remaining or self._stop():
                 return
-            if b.id in self.direct_done or b.id in self.found_objects:
+            if b.id in self.direct_done or b.id in self.found_objects or b.id in structure:
                 continue
             if b.n_depth_points < self.p.ct_points or b.n_views < self.p.min_blob_views:
                 continue
-            if self.p.strategy in FAR_GUESS and not self.similar(b):
-                continue
+            # no EP gate: a direct look costs no travel, and a far guess made from 4-6 m can
+            # give the query itself a low EP (look-alikes); a low-EP blob left unread is lost
             self.direct_done.add(b.id)
             self.emit("recognize_direct", f"object {b.id} has {b.n_depth_points} depth points "
                       f">= C_t={self.p.ct_points}: recognising from the current cloud",
                       object_id=b.id)
             rec = self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
             rb = {q: self.p.direct_failure_rb for q in self.remaining}
+            q = rec.label
+            if (self.p.strategy in FAR_GUESS and q in self.remaining
+                    and rec.probability >= self.p.accept_probability
+                    and self.ep(b, q) < self.p.ep_threshold):
+                # the near look and the far guess disagree: one look from afar is not a claim;
+                # the blob becomes a candidate for q, to be confirmed from a planned viewpoint
+                self.near_hint[(b.id, q)] = float(rec.probability)
+                self.n_recognitions += 1
+                self.emit("recognize", f"object {b.id} looks like {q} (p={rec.probability:.2f}) "
+                          f"against the far guess: a candidate, to confirm from a viewpoint",
+                          object_id=b.id, label=q, probability=float(rec.probability), found=False)
+                continue
             self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
             if self.p.strategy not in FAR_GUESS:
                 self.checked.add(b.id)
@@ -372,7 +435,9 @@ class Mission:
             if nav.ok or self.ports.distance_travelled() - before > 0.2:
                 return True
         if self._explorer is None:
-            self._explorer = Explorer()
+            from sos_py.nav.frontier import FrontierParams
+            # the depth shadows behind small objects are frontiers too; a search skips them
+            self._explorer = Explorer(FrontierParams(min_size=self.p.frontier_min_cells))
         self._explorer.mark_visited(pose[0], pose[1])
         goal, _ = self._explorer.next_goal(self.ports.grid(), pose)
         if goal is None:
@@ -381,6 +446,16 @@ class Mission:
                   goal=[goal.x, goal.y, goal.yaw])
         self.ports.navigate_to((goal.x, goal.y, goal.yaw), self._stop)
         return True   # the explorer blacklists the frontier: the next call picks another
+
+    def look_around(self) -> None:
+        """A turn on the spot before the first decision: the far detector sees the whole room
+        around the start for no path length (the camera sees 57 degrees of it at a time)."""
+        x, y, yaw = self.ports.robot_pose()
+        self.emit("explore", "looking around from the start")
+        for k in range(1, 4):
+            if self._stop():
+                return
+            self.ports.navigate_to((x, y, yaw + k * 2.0 * math.pi / 3.0), self._stop)
 
     # ------------------------------------------------------------------ strategies
     def next_simple(self, cands: list[Blob]) -> Visit | None:
@@ -593,6 +668,8 @@ class Mission:
                 self.run_oracle()
                 if self.remaining:     # a lower bound on distance does not explore
                     status, message = "exhausted", "the oracle's viewpoints did not recognise every query"
+            if self.p.look_around and self.p.strategy != "oracle":
+                self.look_around()
             it = 0
             while self.remaining and self.p.strategy != "oracle":
                 if self.cancelled:
@@ -648,6 +725,8 @@ class Mission:
                     break
         except Cancelled:
             status, message = "cancelled", "mission cancelled"
+        except RecognizerDown as e:
+            status, message = "error", f"the near recognizer failed {self.recognizer_failures} times in a row: {e}"
         if not self.remaining:
             status, message = "succeeded", f"found all {len(self.queries)} queries"
         self.emit("done", f"{status}: {message}; found {len(self.found)}/{len(self.queries)} in "

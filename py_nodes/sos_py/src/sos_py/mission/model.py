@@ -47,6 +47,8 @@ class Recognition:
     frames: int = 1
     xy: tuple | None = None          # where the recognised cluster is (map frame)
     message: str = ""
+    failed: bool = False             # the recognizer could not run (no model, no cloud, no tf):
+                                     # no evidence about the object either way
 
 
 @dataclass
@@ -121,6 +123,14 @@ SPEC = [
     Param("step_m", 1.5, "m, finite step towards unresolved blobs when nothing is promising "
           "(002 III step 5)", 0.2, 5.0),
     Param("unresolved_views", 3, "a blob seen fewer times than this from far is unresolved", 1, 50),
+    Param("structure_min_m", 0.6, "m, a run of occupied map cells this long is a wall or furniture "
+          "(blobs on it are not candidates)", 0.1, 10.0),
+    Param("structure_margin_m", 0.1, "m, how close to structure a blob counts as lying on it", 0.0, 1.0),
+    Param("frontier_min_cells", 20, "cells, frontiers shorter than this are not explored (depth "
+          "shadows of small objects)", 1, 10000),
+    Param("look_around", True, "turn on the spot at the start, to detect from far all around"),
+    Param("max_recognizer_failures", 3, "recognizer errors in a row (no model, no cloud) that end "
+          "the mission", 1, 1000),
     Param("min_blob_views", 2, "views before a blob is trusted as an object", 1, 20),
     Param("max_iterations", 200, "decision points per mission (a safety net)", 1, 10000),
     Param("planner_horizon", 6, "most visits along a branch of the decision graph", 1, 20),
@@ -147,6 +157,11 @@ class MissionParams:
     multiview_views: int = 2
     step_m: float = 1.5
     unresolved_views: int = 3
+    structure_min_m: float = 0.6
+    structure_margin_m: float = 0.1
+    frontier_min_cells: int = 20
+    look_around: bool = True
+    max_recognizer_failures: int = 3
     min_blob_views: int = 2
     max_iterations: int = 200
     planner_horizon: int = 6
