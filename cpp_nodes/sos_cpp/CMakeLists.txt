@@ -59,8 +59,9 @@ add_executable(near_recognizer nodes/near_recognizer.cpp)
 target_link_libraries(near_recognizer sos_near_ros)
 add_dependencies(near_recognizer ${catkin_EXPORTED_TARGETS})
 
-# Command-line tools (ROS-free): ./sos clusters, ./sos train near, ./sos bench recognition.
-foreach(tool sos_clusters sos_near_train sos_near_bench)
+# Command-line tools (ROS-free): ./sos clusters, ./sos train near, ./sos bench recognition,
+# and sos_near_classify (the mission's near recognition in simulation, sos_py mission/nearport.py).
+foreach(tool sos_clusters sos_near_train sos_near_bench sos_near_classify)
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} sos_near)
 endforeach()
@@ -82,7 +83,7 @@ install(TARGETS sos_near sos_near_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(TARGETS near_recognizer sos_clusters sos_near_train sos_near_bench
+install(TARGETS near_recognizer sos_clusters sos_near_train sos_near_bench sos_near_classify
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/sos_cpp/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -66,10 +66,7 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
                                                                         angular_sigma=0.003,
                                                                         yaw_drift=0.001))
     vops, vop_src = load_vops(queries)
-    interim = ["map: interim 2-D ray-casting grid (mission.simports.GridMapper), not the OctoMap node",
-               "near recognition: interim appearance recognizer (far GMMs on the near crop), "
-               "not the C++ BoW+SVM"]
-    interim += [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
+    interim = [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
     rec = None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -84,6 +81,7 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
             from .record import BagRecorder
             rec = BagRecorder(out_dir / "mission.bag")
     ports = SimPorts(world, queries, far_model, recorder=rec)
+    interim = ports.interim + interim        # map / near recognition fallbacks, if any were used
     if rec is not None:
         rec.grid_fn, rec.path_fn = ports.grid, (lambda: ports.path)
         rec.string("/mission/meta", {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries,

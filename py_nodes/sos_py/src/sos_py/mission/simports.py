@@ -7,12 +7,15 @@ machine's speed. What each port uses:
 * detection from far: ``sos_py.floor.segmenter.FloorSegmenter`` on two frames 0.2 s apart, taken
   every ``detect_every_m`` of travel; blobs tracked here by map position (``BlobTracker``);
 * far guess: ``sos_py.far.guess.FarGuesser`` (GMMs, pose, BBN) on each view of each track;
-* map: ``GridMapper`` below, an **interim** 2-D ray-casting grid from the depth frames, until the
-  OctoMap tool (``sos_py.nav.maptool``) is built in the workspace;
+* map: the OctoMap tool (``mapport.MapPort`` on ``octomap_mapper_tool serve``, clouds at every
+  2nd row and column); only when the tool is not built, ``GridMapper`` below, an **interim**
+  2-D ray-casting grid from the depth frames (named in ``interim``, so in every report);
 * navigation: ``sos_py.nav.navigator.Navigator`` (grid planning + pure pursuit) driving the base;
-* near recognition: the C++ recognizer when built and trained (``sos_near_bench``), otherwise the
-  **interim** ``AppearanceRecognizer``: the far GMMs applied to the near crop of the object's
-  depth points (registered frames fused by their log posteriors). Neither reads ground truth.
+* near recognition: the C++ recognizer (``nearport.NearPort`` on ``sos_near_classify --serve``:
+  floor removal, clustering near the blob's position, ICP over the approach frames, PFHRGB BoW +
+  SVM) with the committed model ``cpp_nodes/sos_cpp/models/near_library`` ($SOS_NEAR_MODEL
+  overrides); only when the tool or model is missing, the **interim** ``AppearanceRecognizer``:
+  the far GMMs applied to the near crop (named in ``interim``). Neither reads ground truth.
 
 Ground truth (``truth()``) is served only to the 'oracle' strategy and to scoring.
 """
@@ -237,6 +240,8 @@ class SimConfig:
     map_every_m: float = 0.3
     max_detect_range_m: float = 6.5
     record_every_s: float = 1.0      # rosbag: images at reduced rate
+    nav_detour_factor: float = 2.0   # a navigation gives up after this x the goal's distance ...
+    nav_detour_m: float = 3.0        # ... plus this much travel
 
 
 class SimPorts:
@@ -260,14 +265,33 @@ class SimPorts:
                                                             load_yaml("robot.yaml")["robot"]))
         x0, y0, x1, y1 = world.arena.bounds
         # the map covers the room plus a margin; its size is not knowledge of the objects
-        self.mapper = GridMapper((x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0))
+        bounds = (x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0)
+        self.interim = []            # stand-ins used in this run: every report names them
+        from .mapport import MapPort, MapPortError
+        try:
+            self.mapper = MapPort(bounds, floor_max_z=FLOOR_Z)
+        except MapPortError as e:
+            self.mapper = GridMapper(bounds)
+            self.interim.append(f"map: interim 2-D ray-casting grid (mission.simports.GridMapper), not the "
+                                f"OctoMap tool ({e})")
         self.tracker = BlobTracker()
         self.far_model = far_model
         self.guesser = None
         if far_model is not None:
             from sos_py.far.guess import FarGuesser
             self.guesser = FarGuesser(far_model, self.queries)
-        self.recognizer = recognizer or (AppearanceRecognizer(far_model) if far_model is not None else None)
+        self.recognizer = recognizer
+        if recognizer is None:
+            from .nearport import NearPort, NearPortError
+            try:
+                self.recognizer = NearPort()
+            except NearPortError as e:
+                if far_model is not None:
+                    self.recognizer = AppearanceRecognizer(far_model)
+                    self.interim.append("near recognition: interim appearance recognizer (far GMMs on the near "
+                                        f"crop), not the C++ BoW+SVM ({e})")
+                else:
+                    self.interim.append(f"near recognition: none ({e})")
         self.travelled = 0.0
         self.path = [tuple(world.odom_pose())]
         self._last_detect = None
@@ -420,10 +444,19 @@ class SimPorts:
         if st != NavStatus.ACTIVE:
             return NavOutcome(False, nav.message)
         version = id(self.mapper._grid)
+        # a goal in unknown space behind a wall can look reachable until the map closes the
+        # gaps: give up after a detour much longer than the goal is far
+        start = self.travelled
+        allowed = self.cfg.nav_detour_factor * math.hypot(pose[0] - self.w.odom_pose()[0],
+                                                          pose[1] - self.w.odom_pose()[1]) + self.cfg.nav_detour_m
         while True:
             if stop():
                 nav.cancel("mission stopped")
                 return NavOutcome(False, "stopped")
+            if self.travelled - start > allowed:
+                nav.cancel("no progress")
+                return NavOutcome(False, f"no way found: {self.travelled - start:.1f} m driven, "
+                                         f"{allowed:.1f} m allowed for this goal")
             g = self.mapper.grid()
             if id(g) != version:
                 nav.set_grid(g)
