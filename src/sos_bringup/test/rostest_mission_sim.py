@@ -2,6 +2,7 @@
 """rostest: a full search mission in the simulator recovers every query correctly within the
 budget; bad goals are aborted with a clear message; feedback arrives on phase changes."""
 import math
+import threading
 import unittest
 
 import actionlib
@@ -9,9 +10,51 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 
+from nav_msgs.msg import Odometry
+
 from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, GroundTruthObjectArray
 
 MATCH_M = 0.35
+
+
+def _yaw(q):
+    return 2.0 * math.atan2(q.z, q.w)
+
+
+class Drift:
+    """world <- odom from the simulator's true and drifting odometry poses of one stamp. Claims
+    are in odom, which drifts from world (= odom at start) by the odometry's turn bias: ~6 deg per
+    full turn, 0.6-1 m at 3-5 m after a mission's turns. Scoring only (as mission.demo does)."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.odom, self.true = {}, {}
+        rospy.Subscriber("odom", Odometry, self._on, callback_args=self.odom, queue_size=50)
+        rospy.Subscriber("sim_ground_truth/odom", Odometry, self._on, callback_args=self.true,
+                         queue_size=50)
+
+    def _on(self, m, into):
+        p = m.pose.pose
+        with self.lock:
+            into[m.header.stamp] = (p.position.x, p.position.y, _yaw(p.orientation))
+            if len(into) > 400:
+                del into[min(into)]
+
+    def world_from_odom(self):
+        """(c, s, tx, ty) of the latest stamp with both poses; None before the first pair."""
+        with self.lock:
+            both = set(self.odom) & set(self.true)
+            if not both:
+                return None
+            t = max(both)
+            (xo, yo, ao), (xw, yw, aw) = self.odom[t], self.true[t]
+        c, s = math.cos(aw - ao), math.sin(aw - ao)
+        return c, s, xw - (c * xo - s * yo), yw - (s * xo + c * yo)
+
+    @staticmethod
+    def apply(T, x, y):
+        c, s, tx, ty = T
+        return c * x - s * y + tx, s * x + c * y + ty
 
 
 class MissionSim(unittest.TestCase):
@@ -20,6 +63,7 @@ class MissionSim(unittest.TestCase):
         cls.client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
         assert cls.client.wait_for_server(rospy.Duration(180)), "no find_objects action server"
         cls.truth = rospy.wait_for_message("sim_ground_truth/objects", GroundTruthObjectArray, timeout=120)
+        cls.drift = Drift()
 
     def send(self, queries, budget, timeout=60.0, feedback=None):
         self.client.send_goal(FindObjectsGoal(queries=queries, time_budget_s=budget),
@@ -38,18 +82,36 @@ class MissionSim(unittest.TestCase):
     def test_2_full_mission(self):
         queries = rospy.get_param("~queries").split(",")
         budget = float(rospy.get_param("~time_budget_s"))
-        phases = []
-        state, res = self.send(queries, budget, timeout=budget * 2 + 120,
-                               feedback=lambda fb: phases.append(fb.phase))
+        phases, at_claim = [], {}
+
+        def feedback(fb):
+            phases.append(fb.phase)
+            for q in fb.found_so_far:  # the odom drift when each claim was made
+                if q not in at_claim:
+                    at_claim[q] = self.drift.world_from_odom()
+
+        state, res = self.send(queries, budget, timeout=budget * 2 + 120, feedback=feedback)
+        scored = []  # (query, nearest truth object, distance in world), logged even on failure
+        for f in res.found:
+            self.assertEqual(f.position.header.frame_id, "odom")
+            T = at_claim.get(f.query) or self.drift.world_from_odom()
+            self.assertIsNotNone(T, "no odom + sim_ground_truth/odom pair to score the claims")
+            x, y = Drift.apply(T, f.position.point.x, f.position.point.y)
+            near = min(self.truth.objects, key=lambda o: math.hypot(o.pose.position.x - x,
+                                                                    o.pose.position.y - y))
+            d = math.hypot(near.pose.position.x - x, near.pose.position.y - y)
+            rospy.loginfo("mission_sim: %s claimed at (%.2f, %.2f) odom = (%.2f, %.2f) world "
+                          "(odom drift %.1f deg); nearest %s at %.3f m", f.query,
+                          f.position.point.x, f.position.point.y, x, y,
+                          math.degrees(math.atan2(T[1], T[0])), near.class_name, d)
+            scored.append((f.query, near, d, x, y))
         self.assertEqual(state, GoalStatus.SUCCEEDED, res.message)
         self.assertTrue(res.all_found, res.message)
         self.assertLessEqual(res.elapsed_s, budget)
-        for f in res.found:
-            near = min(self.truth.objects, key=lambda o: math.hypot(o.pose.position.x - f.position.point.x,
-                                                                    o.pose.position.y - f.position.point.y))
-            d = math.hypot(near.pose.position.x - f.position.point.x, near.pose.position.y - f.position.point.y)
-            self.assertLess(d, MATCH_M, f"{f.query}: no object within {MATCH_M} m of the claim")
-            self.assertEqual(near.class_name, f.query, f"{f.query}: claimed a {near.class_name}")
+        for query, near, d, x, y in scored:
+            self.assertLess(d, MATCH_M, f"{query}: no object within {MATCH_M} m of the claim "
+                            f"({x:.2f}, {y:.2f}) in world")
+            self.assertEqual(near.class_name, query, f"{query}: claimed a {near.class_name}")
         self.assertEqual(sorted(f.query for f in res.found), sorted(queries))
         for p in ("detect", "plan", "navigate", "recognize"):
             self.assertIn(p, phases, f"no feedback for phase {p}")
