@@ -11,12 +11,12 @@ cmd_vel_timeout: 0.6       # s (simulated): the base stops when no cmd_vel came 
 publish_points: true       # publish camera/depth_registered/points (costs ~10 ms a frame)
 ground_truth_segmentation: true   # publish sim_ground_truth/segmentation (object ids, 32SC1)
 noise_seed: 0              # seed of the depth and odometry noise
-odom:                      # wheel-odometry error (fixed biases and random walks)
+odom:                      # odometry error (fixed biases and random walks); the Kobuki's heading is the gyro's
   linear_scale: 0.01       # fractional bias of travelled distance [-0.2, 0.2]
-  angular_scale: 0.02      # fractional bias of turned angle [-0.2, 0.2]
+  angular_scale: 0.003     # fractional bias of turned angle (gyro scale) [-0.2, 0.2]
   linear_sigma: 0.01       # m per sqrt(m) travelled [0, 0.5]
-  angular_sigma: 0.01      # rad per sqrt(rad) turned [0, 0.5]
-  yaw_drift: 0.002         # rad per m travelled [-0.1, 0.1]
+  angular_sigma: 0.003     # rad per sqrt(rad) turned [0, 0.5]
+  yaw_drift: 0.001         # rad per m travelled [-0.1, 0.1]
 frames:
   odom: odom
   base: base_footprint

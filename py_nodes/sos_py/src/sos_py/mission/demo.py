@@ -60,11 +60,11 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
         x, y, _ = arena.robot_start
         arena.robot_start = (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(-0.5, 0.5)),
                              float(rng.uniform(-0.5, 0.5)))
+    from sos_py.common.config import read_yaml
     from sos_py.sim.kinematics import OdomNoise
-    # Kobuki odometry takes its heading from the gyro: a small yaw error, not the wheel default
-    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(angular_scale=0.003,
-                                                                        angular_sigma=0.003,
-                                                                        yaw_drift=0.001))
+    # the simulator node's odometry error (config/sim.yaml): the same robot in both
+    odom = read_yaml(workspace_root() / "py_nodes" / "sos_py" / "config" / "sim.yaml").get("odom", {})
+    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**odom))
     vops, vop_src = load_vops(queries)
     interim = [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
     rec = None
