@@ -4,8 +4,10 @@ mission:
   strategy: full            # greedy | gmm | gmm_vop | multiview | full | pomdp | oracle
   budget_m: 60.0            # m, most path length of a mission (0 = no limit)
   budget_s: 900.0           # s, most (simulated) time of a mission (> 0)
-  ct_points: 900            # C_t: depth points on a blob to recognise it directly (002 III step 2)
-  ep_threshold: 0.45        # (0,1), EP below which a blob is no candidate for a query (001 III-A)
+  ct_points: 400            # C_t: depth points on a blob to recognise it directly (002 III step 2)
+  direct_min_m: 0.7         # m, no direct look closer than this (camera blind zone)
+  direct_min_points: 450    # points a direct look needs to claim; fewer: a candidate to confirm
+  ep_threshold: 0.2         # (0,1), EP below which a blob is no candidate for a query (001 III-A: 0.45)
   fallback_ep_threshold: 0.05 # EP threshold once nothing is left and the map is explored (0: give up)
   accept_probability: 0.6   # [0,1], recognizer probability needed to claim a find
   direct_failure_rb: 0.3    # [0,1), recognition rate assumed for a direct look, for the failure update
@@ -17,7 +19,8 @@ mission:
   structure_min_m: 0.6      # m, occupied run this long is a wall/furniture: blobs on it are no candidates
   structure_margin_m: 0.1   # m, how close to structure a blob lies on it
   frontier_min_cells: 20    # cells, shorter frontiers (depth shadows of small objects) are not explored
-  look_around: true         # turn on the spot at the start: far detection all around, no path
+  look_around: true         # six headings at the start, a short drive along each: far detection all around
+  look_around_step_m: 0.15  # m, drive per heading (the floor segmenter needs parallax)
   max_recognizer_failures: 3 # recognizer errors in a row (no model, no cloud) that end the mission
   min_blob_views: 1         # views before a blob is trusted as an object
   max_iterations: 200       # decision points per mission (safety net)

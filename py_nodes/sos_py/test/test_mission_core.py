@@ -160,9 +160,19 @@ def test_failure_lowers_belief_and_single_look_strategies_give_up():
 def test_direct_recognition_when_cloud_is_clear():
     objects = {1: ("shampoo_bottle", 1.2, 0.0)}
     ports = FakePorts(objects, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
-    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900, look_around=False)
     assert res.found[0].how == "direct"
     assert ports.travelled == 0.0
+
+
+def test_look_around_drives_a_small_hexagon_back_to_the_start():
+    ports = FakePorts({1: ("shampoo_bottle", 4.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
+    m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", look_around_step_m=0.15), vops())
+    m.look_around()
+    headings = sorted(round(math.degrees(g[2])) % 360 for g in ports.goals)
+    assert headings == [0, 60, 120, 180, 240, 300]
+    assert ports.travelled == pytest.approx(0.9, abs=1e-6)
+    assert math.hypot(*ports.pose[:2]) < 1e-6
 
 
 def test_direct_look_against_far_guess_is_confirmed_from_a_viewpoint():
@@ -176,6 +186,20 @@ def test_direct_look_against_far_guess_is_confirmed_from_a_viewpoint():
     assert ports.recognized == [1, 1]
     assert ports.travelled > 0.0
     assert any("against the far guess" in e.message for e in res.events)
+
+
+def test_sparse_direct_look_is_not_a_claim():
+    class Sparse(FakePorts):
+        def recognize(self, oid, xy, queries):
+            rec = super().recognize(oid, xy, queries)
+            rec.n_points = 200 if not self.recognized[:-1] else 800   # the first look is sparse
+            return rec
+    objects = {1: ("shampoo_bottle", 1.5, 0.0)}
+    ports = Sparse(objects, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900, direct_min_points=450)
+    assert res.status == "succeeded"
+    assert res.found[0].how == "viewpoint" and len(ports.recognized) == 2
+    assert any("only 200 points" in e.message for e in res.events)
 
 
 def test_blob_on_a_wall_is_not_a_candidate():

@@ -252,6 +252,9 @@ class Mission:
                 continue
             if b.n_depth_points < self.p.ct_points or b.n_views < self.p.min_blob_views:
                 continue
+            rx, ry, _ = self.ports.robot_pose()
+            if math.hypot(b.x - rx, b.y - ry) < self.p.direct_min_m:
+                continue    # inside the camera's blind zone now: later, from further away
             # no EP gate: a direct look costs no travel, and a far guess made from 4-6 m can
             # give the query itself a low EP (look-alikes); a low-EP blob left unread is lost
             self.direct_done.add(b.id)
@@ -261,15 +264,16 @@ class Mission:
             rec = self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
             rb = {q: self.p.direct_failure_rb for q in self.remaining}
             q = rec.label
-            if (self.p.strategy in FAR_GUESS and q in self.remaining
-                    and rec.probability >= self.p.accept_probability
-                    and self.ep(b, q) < self.p.ep_threshold):
-                # the near look and the far guess disagree: one look from afar is not a claim;
-                # the blob becomes a candidate for q, to be confirmed from a planned viewpoint
+            sparse = rec.n_points < self.p.direct_min_points
+            if (q in self.remaining and rec.probability >= self.p.accept_probability and not rec.failed
+                    and (sparse or (self.p.strategy in FAR_GUESS and self.ep(b, q) < self.p.ep_threshold))):
+                # one sparse look, or one that contradicts the far guess, is not a claim: the
+                # blob becomes a candidate for q, to be confirmed from a planned viewpoint
                 self.near_hint[(b.id, q)] = float(rec.probability)
                 self.n_recognitions += 1
-                self.emit("recognize", f"object {b.id} looks like {q} (p={rec.probability:.2f}) "
-                          f"against the far guess: a candidate, to confirm from a viewpoint",
+                why = f"only {rec.n_points} points" if sparse else "against the far guess"
+                self.emit("recognize", f"object {b.id} looks like {q} (p={rec.probability:.2f}, {why}): "
+                          f"a candidate, to confirm from a viewpoint",
                           object_id=b.id, label=q, probability=float(rec.probability), found=False)
                 continue
             self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
@@ -437,9 +441,19 @@ class Mission:
         if self._explorer is None:
             from sos_py.nav.frontier import FrontierParams
             # the depth shadows behind small objects are frontiers too; a search skips them
-            self._explorer = Explorer(FrontierParams(min_size=self.p.frontier_min_cells))
-        self._explorer.mark_visited(pose[0], pose[1])
-        goal, _ = self._explorer.next_goal(self.ports.grid(), pose)
+            # until nothing larger is left (then they may hide an object after all)
+            self._explorer = [Explorer(FrontierParams(min_size=n))
+                              for n in sorted({self.p.frontier_min_cells, min(8, self.p.frontier_min_cells)},
+                                              reverse=True)]
+        goal = None
+        for ex in self._explorer:
+            ex.mark_visited(pose[0], pose[1])
+            goal, _ = ex.next_goal(self.ports.grid(), pose)
+            if goal is not None:
+                for other in self._explorer:    # one blacklist: a goal tried is tried for all
+                    if other is not ex:
+                        other.params.blacklist.append(ex.params.blacklist[-1])
+                break
         if goal is None:
             return False
         self.emit("explore", f"closest frontier: view pose ({goal.x:.2f}, {goal.y:.2f})",
@@ -452,10 +466,15 @@ class Mission:
         around the start for no path length (the camera sees 57 degrees of it at a time)."""
         x, y, yaw = self.ports.robot_pose()
         self.emit("explore", "looking around from the start")
-        for k in range(1, 4):
+        # six headings (the camera sees 57 degrees), a short drive along each: the floor
+        # segmenter needs a little translation for parallax; the hexagon ends at the start
+        s = self.p.look_around_step_m
+        for k in range(6):
             if self._stop():
                 return
-            self.ports.navigate_to((x, y, yaw + k * 2.0 * math.pi / 3.0), self._stop)
+            h = yaw + (k + 1) * math.pi / 3.0
+            x, y = x + s * math.cos(h), y + s * math.sin(h)
+            self.ports.navigate_to((x, y, h), self._stop)
 
     # ------------------------------------------------------------------ strategies
     def next_simple(self, cands: list[Blob]) -> Visit | None:
@@ -609,10 +628,12 @@ class Mission:
         for cls, x, y, yaw in self.ports.truth():
             if cls in self.remaining and cls not in truth:
                 truth[cls] = (x, y, yaw)
-        occ = self._occupancy()
-        free = occ.free_mask(0.25)
-        options = {}
-        for q, (x, y, yaw) in truth.items():
+        def best_poses(q, tried, k=6):
+            """The VOP's best cells around the true object that are free on the current map
+            (it grows as the robot drives: a cell behind a wall is dropped once it is seen)."""
+            x, y, yaw = truth[q]
+            occ = self._occupancy()
+            free = occ.free_mask(0.25)
             vop = self.vops[q]
             cells = []
             for i, a in enumerate(vop.angle_centres_deg()):
@@ -625,18 +646,24 @@ class Mission:
                 th = yaw + math.radians(a)
                 vx, vy = x + dd * math.cos(th), y + dd * math.sin(th)
                 r, c = occ.spec.world_to_cell(vx, vy)
-                if occ.spec.inside(r, c) and free[int(r), int(c)]:
-                    if all(math.hypot(vx - px, vy - py) > 0.3 for px, py, _ in poses):
-                        poses.append((vx, vy, math.atan2(y - vy, x - vx)))
-                if len(poses) >= 6:
+                if not (occ.spec.inside(r, c) and free[int(r), int(c)]):
+                    continue
+                if not clear_line(occ, x, y, vx, vy):
+                    continue
+                if any(math.hypot(vx - px, vy - py) < 0.3 for px, py in tried):
+                    continue
+                if all(math.hypot(vx - px, vy - py) > 0.3 for px, py, _ in poses):
+                    poses.append((vx, vy, math.atan2(y - vy, x - vx)))
+                if len(poses) >= k:
                     break
-            options[q] = poses
-        order = [q for q in truth if options.get(q)]
+            return poses
+
+        order = [q for q in truth if best_poses(q, [], 1)]
         g = self.ports.grid()
         lengths = GridPathLengths(np.asarray(g.data), g.resolution, (g.origin_x, g.origin_y),
                                   inflation_radius_m=0.2, unknown_free=True, snap_radius_m=0.4)
         pose = self.ports.robot_pose()
-        pts = np.array([pose[:2]] + [options[q][0][:2] for q in order]).reshape(-1, 2)
+        pts = np.array([pose[:2]] + [best_poses(q, [], 1)[0][:2] for q in order]).reshape(-1, 2)
         D = lengths(pts)
         best, best_len = order, math.inf
         for perm in permutations(range(len(order))):
@@ -650,9 +677,15 @@ class Mission:
                   f"viewpoints)", tour=best)
         for q in best:
             x, y, _ = truth[q]
-            for k, vp in enumerate(options[q]):
+            tried = []
+            for k in range(6):
                 if q not in self.remaining or self._stop():
                     break
+                poses = best_poses(q, tried, 1)
+                if not poses:
+                    break
+                vp = poses[0]
+                tried.append(vp[:2])
                 oid = -(self.queries.index(q) + 1)   # truth objects have no track id
                 self.execute(Visit([oid], vp, [], self.p.frames,
                                    {oid: {q: float(self.vops[q].p.max())}}, f"oracle view {k} of {q}"),
@@ -734,6 +767,17 @@ class Mission:
         return MissionResult(status, message, self.p.strategy, list(self.queries), list(self.found),
                              float(self.ports.distance_travelled()), float(self.ports.time()),
                              self.n_recognitions, self.n_viewpoints, list(self.events), list(self.visits))
+
+
+def clear_line(occ, x0, y0, x1, y1, skip_m: float = 0.15) -> bool:
+    """No mapped obstacle on the line of sight from the object at (x0, y0) to (x1, y1), past
+    the first ``skip_m`` (the object's own cells)."""
+    d = math.hypot(x1 - x0, y1 - y0)
+    for t in np.arange(skip_m, d, occ.spec.resolution * 0.5):
+        r, c = occ.spec.world_to_cell(x0 + (x1 - x0) * t / d, y0 + (y1 - y0) * t / d)
+        if occ.spec.inside(r, c) and occ.data[int(r), int(c)] >= 50:
+            return False
+    return True
 
 
 class _FullPlan:

@@ -106,9 +106,13 @@ SPEC = [
     Param("strategy", "full", "search strategy: greedy, gmm, gmm_vop, multiview, full, pomdp, oracle"),
     Param("budget_m", 60.0, "m, most path length of a mission (0 = no limit)", 0.0, 1e4),
     Param("budget_s", 900.0, "s, most (simulated) time of a mission (must be > 0)", 0.0, 1e6),
-    Param("ct_points", 900, "C_t: depth points on a blob above which it is recognised directly "
+    Param("ct_points", 400, "C_t: depth points on a blob above which it is recognised directly "
           "from the current cloud (002 III step 2)", 1, 1000000),
-    Param("ep_threshold", 0.45, "EP below which a blob is not a candidate for a query (001 III-A)",
+    Param("direct_min_m", 0.7, "m, no direct look at a blob closer than this (the camera's blind "
+          "zone)", 0.0, 5.0),
+    Param("direct_min_points", 450, "points a direct look needs to claim a find; fewer make the blob a "
+          "candidate to confirm from a viewpoint", 0, 1000000),
+    Param("ep_threshold", 0.2, "EP below which a blob is not a candidate for a query (001 III-A)",
           0.01, 0.99),
     Param("fallback_ep_threshold", 0.05, "EP threshold once nothing is left at ep_threshold and "
           "the map is explored (0 = give up instead)", 0.0, 0.99),
@@ -128,7 +132,8 @@ SPEC = [
     Param("structure_margin_m", 0.1, "m, how close to structure a blob counts as lying on it", 0.0, 1.0),
     Param("frontier_min_cells", 20, "cells, frontiers shorter than this are not explored (depth "
           "shadows of small objects)", 1, 10000),
-    Param("look_around", True, "turn on the spot at the start, to detect from far all around"),
+    Param("look_around", True, "look around at the start (six headings), to detect from far all around"),
+    Param("look_around_step_m", 0.15, "m, drive along each heading of the look-around (parallax)", 0.05, 1.0),
     Param("max_recognizer_failures", 3, "recognizer errors in a row (no model, no cloud) that end "
           "the mission", 1, 1000),
     Param("min_blob_views", 2, "views before a blob is trusted as an object", 1, 20),
@@ -147,8 +152,10 @@ class MissionParams:
     strategy: str = "full"
     budget_m: float = 60.0
     budget_s: float = 900.0
-    ct_points: int = 900
-    ep_threshold: float = 0.45
+    ct_points: int = 400
+    direct_min_m: float = 0.7
+    direct_min_points: int = 450
+    ep_threshold: float = 0.2
     fallback_ep_threshold: float = 0.05
     accept_probability: float = 0.5
     direct_failure_rb: float = 0.3
@@ -161,6 +168,7 @@ class MissionParams:
     structure_margin_m: float = 0.1
     frontier_min_cells: int = 20
     look_around: bool = True
+    look_around_step_m: float = 0.15
     max_recognizer_failures: int = 3
     min_blob_views: int = 2
     max_iterations: int = 200

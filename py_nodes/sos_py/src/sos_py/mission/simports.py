@@ -366,9 +366,11 @@ class SimPorts:
     def _maybe_detect(self, f1, pose1, force):
         if not force and self._last_detect is not None:
             d = math.hypot(pose1[0] - self._last_detect[0], pose1[1] - self._last_detect[1])
-            if d < self.cfg.detect_every_m:
+            turned = abs(wrap_angle(pose1[2] - self._last_detect[2]))
+            if d < self.cfg.detect_every_m and turned < self.cfg.detect_every_rad:
                 return
         self._pending = (f1, pose1)
+        self._pend_tries = 0
 
     def _after_step(self):
         """Called every control period: the second frame of a pending detection."""
@@ -379,11 +381,15 @@ class SimPorts:
         if self._pend_steps < self.cfg.frame_gap_steps:
             return
         self._pend_steps = 0
-        self._pending = None
         f1, pose1 = pend
         pose2 = self.w.odom_pose()
         if math.hypot(pose2[0] - pose1[0], pose2[1] - pose1[1]) < 0.02:
-            return                       # no parallax: the segmenter would say so
+            # turning on the spot gives no parallax: start the pair again from here and wait
+            # (a while) for the base to drive
+            self._pend_tries = getattr(self, "_pend_tries", 0) + 1
+            self._pending = (self.w.render(), pose2) if self._pend_tries < 30 else None
+            return
+        self._pending = None
         f2 = self.w.render()
         self.detect(f1, pose1, f2, pose2)
 
