@@ -26,6 +26,6 @@ navigation:
     k_angular: 2.0          # 1/s
 exploration:
   min_size: 8               # cells, smaller frontiers are ignored
-  blacklist_radius: 0.3     # m, skip frontiers this close to a goal that failed
+  blacklist_radius: 1.0     # m, skip frontier cells this close to a goal already tried
   min_distance: 0.0         # m, skip frontiers closer than this
   view_distance: 1.0        # m, look at a frontier from this far (the camera is blind below ~0.65 m)

@@ -32,7 +32,8 @@ class Frontier:
 class FrontierParams:
     min_size: int = 8                  # cells; smaller frontiers are noise
     robot_radius: float = 0.227        # m, radius + margin: goals must be this far from obstacles
-    blacklist_radius: float = 0.3      # m, a frontier with a cell this close to a blacklisted goal is skipped
+    blacklist_radius: float = 1.0      # m, frontier cells this close to a goal already tried are skipped
+                                       # (about what the camera sees of a frontier from view_distance)
     min_distance: float = 0.0          # m, frontiers closer than this are skipped
     blacklist: list = field(default_factory=list)   # [(x, y), ...]
 
@@ -75,10 +76,11 @@ def closest_frontier(grid: Grid, robot_xy, params: FrontierParams = FrontierPara
         xy = grid.to_world(f.cells)
         ok = np.isfinite(reach[f.cells[:, 0], f.cells[:, 1]]) & clear[f.cells[:, 0], f.cells[:, 1]]
         if len(black):
+            # only the cells near a goal already tried: one frontier can run around the whole
+            # seen area, and dropping all of it for one tried goal ends exploration early
             d_black = np.min(np.hypot(xy[:, None, 0] - black[None, :, 0],
                                       xy[:, None, 1] - black[None, :, 1]), axis=1)
-            if np.any(d_black < params.blacklist_radius):
-                continue
+            ok &= d_black >= params.blacklist_radius
         if not ok.any():
             continue
         d = reach[f.cells[:, 0], f.cells[:, 1]]
