@@ -9,10 +9,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(roslaunch REQUIRED)
   # Every whole-stack test in test/ (the workspace's top-level test folder) runs in CI.
   file(GLOB WHOLE_STACK_TESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
-  # The full-mission test states what issue 10 must reach (all queries recovered within the
-  # budget); the stack does not reach it yet, so CI leaves it out until it does. Run it by hand:
-  # rostest sos_bringup mission_sim.test
-  list(REMOVE_ITEM WHOLE_STACK_TESTS test/mission_sim.test)
+  # mission_sim.test (one whole mission through search.launch, about 3 min) is among them.
   foreach(t ${WHOLE_STACK_TESTS})
     add_rostest(${t})
   endforeach()
