@@ -50,6 +50,9 @@ class TestViewpointPlanner(unittest.TestCase):
             d = math.hypot(v.pose.position.x, v.pose.position.y)
             self.assertTrue(0.75 <= d < 1.5, d)
             self.assertEqual(list(v.object_ids), [7])
+            # one blob: its own eq. 7 is the viewpoint's success (float32 in the message)
+            self.assertEqual(len(v.success_per_blob), 1)
+            self.assertAlmostEqual(v.success_per_blob[0], v.success_probability, places=5)
             self.assertGreater(v.path_length_m, 0.0)
             self.assertTrue(v.approach.poses)
 

@@ -90,3 +90,21 @@ def test_commands_report_bad_input_without_traceback(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         train.main(["--backend", "bogus"])
+
+
+def test_bench_yaw_belief_is_a_wrapped_gaussian_the_planner_averages_over():
+    bins, w = bench.yaw_belief(355.0, 20.0)
+    assert w.sum() == pytest.approx(1.0)
+    assert w[bins == 350.0][0] == pytest.approx(w[bins == 0.0][0])   # wraps across 0/360
+    assert w[bins == 0.0][0] > w[bins == 30.0][0] > w[bins == 180.0][0]
+    # a VOP good only within 15 deg of the object's front: with the estimate alone the planner
+    # stands in front of it; the belief lowers the potential it expects there
+    p = np.full((24, 4), 0.05)
+    p[[0, 23], :] = 0.95
+    vop = Vop("front", 15.0, np.array([0.75, 1.0, 1.25, 1.5, 1.75]), p)
+    spec = bench.GridSpec(0.05, 90, 90, -2.25, -2.25)
+    params = bench.ViewpointParams()
+    point = bench.choose_viewpoint(vop, 0.0, 1.0, params, spec)
+    blurred = bench.choose_viewpoint(vop, 0.0, 1.0, params, spec, yaw_sigma_deg=30.0)
+    assert abs(np.degrees(np.arctan2(point.pose[1], point.pose[0]))) < 20.0
+    assert blurred.potential < point.potential

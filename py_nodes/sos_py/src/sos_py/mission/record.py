@@ -206,6 +206,7 @@ def build_msgs(kind, data, t, grid=None) -> list:
         for v in data:
             m = Viewpoint()
             m.id, m.object_ids = int(v.id), [max(0, int(o)) for o in v.object_ids]
+            m.success_per_blob = [float(v.success_by_object.get(o, 0.0)) for o in v.object_ids]
             m.pose.position.x, m.pose.position.y = float(v.pose[0]), float(v.pose[1])
             m.pose.orientation = _quat(float(v.pose[2]))
             m.potential, m.success_probability = float(v.potential), float(v.success_probability)

@@ -4,9 +4,9 @@ Per trial: an object of a class lies at a random yaw; the far guess is simulated
 a yaw estimate with error (001 sec. IV: 3-10 deg). ``plan_viewpoints`` picks the best
 viewpoint from the class VOP. Scored against the same from a uniformly random bearing at the
 same distance: one view from the viewpoint (like 000 Fig. 9), and the ``rb_frames`` frames
-along its approach trajectory (the headline: 001 III-E recognises over the approach, the near
-recognizer registering the frames by ICP; the baseline is the same approach turned to a random
-bearing). Views and recognizer randomness are drawn from a seed different from training's, so
+along its approach trajectory (001 III-E recognises over the approach, the near recognizer
+registering the frames by ICP; the baseline is the same approach turned to a random bearing).
+Both are reported; neither is picked as "the" figure. Views and recognizer randomness are drawn from a seed different from training's, so
 the VOP is scored on views it has not seen.
 """
 from __future__ import annotations
@@ -31,10 +31,23 @@ from .vop import Vop, VopError, load_vops
 MODES = ("viewpoint", "approach")
 
 
+def yaw_belief(yaw_est_deg: float, sigma_deg: float, bin_deg: float = 10.0):
+    """(bins, weights): a wrapped Gaussian around the estimate, what a far guess with that
+    pose error would report (sos_msgs/QueryBelief.yaw_bins_deg / yaw_belief)."""
+    bins = np.arange(0.0, 360.0, bin_deg)
+    d = (bins - yaw_est_deg + 180.0) % 360.0 - 180.0
+    w = np.exp(-0.5 * (d / max(sigma_deg, 1e-6)) ** 2)
+    return bins, w / w.sum()
+
+
 def choose_viewpoint(vop: Vop, yaw_est_deg: float, ep: float, params: ViewpointParams,
-                     spec: GridSpec):
-    """The planner's pick for one blob at the origin: highest success, then potential."""
-    blob = Blob(0, 0.0, 0.0, [QueryBelief(vop.object_class, ep, yaw_est_deg)])
+                     spec: GridSpec, yaw_sigma_deg: float | None = None):
+    """The planner's pick for one blob at the origin: highest success, then potential.
+    With ``yaw_sigma_deg`` the planner gets the yaw belief, not only the estimate."""
+    q = QueryBelief(vop.object_class, ep, yaw_est_deg)
+    if yaw_sigma_deg:
+        q.yaw_bins_deg, q.yaw_belief = yaw_belief(yaw_est_deg, yaw_sigma_deg)
+    blob = Blob(0, 0.0, 0.0, [q])
     vps, _ = plan_viewpoints([blob], {vop.object_class: vop}, OccupancyGrid.all_free(spec), None, params)
     if not vps:
         return None
@@ -42,7 +55,7 @@ def choose_viewpoint(vop: Vop, yaw_est_deg: float, ep: float, params: ViewpointP
 
 
 def bench_class(vop: Vop, render, recognize, trials: int, yaw_err_deg: float, seed: int,
-                params: ViewpointParams) -> dict:
+                params: ViewpointParams, give_belief: bool = False) -> dict:
     rng = np.random.default_rng(seed)
     half = vop.r_max + 0.5
     spec = GridSpec(0.05, int(2 * half / 0.05), int(2 * half / 0.05), -half, -half)
@@ -54,7 +67,7 @@ def bench_class(vop: Vop, render, recognize, trials: int, yaw_err_deg: float, se
         yaw = rng.uniform(0.0, 360.0)
         yaw_est = yaw + rng.normal(0.0, yaw_err_deg)
         t0 = time.perf_counter()
-        vp = choose_viewpoint(vop, yaw_est, 0.9, params, spec)
+        vp = choose_viewpoint(vop, yaw_est, 0.9, params, spec, yaw_err_deg if give_belief else None)
         t_plan += time.perf_counter() - t0
         if vp is None:
             continue
@@ -107,6 +120,9 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--classes", default=None, help="comma-separated classes (default: all VOPs)")
     ap.add_argument("--trials", type=int, default=100, help="trials per class")
     ap.add_argument("--yaw-err", type=float, default=6.0, help="far pose error (sigma, deg)")
+    ap.add_argument("--yaw-belief", action="store_true",
+                    help="give the planner a Gaussian yaw belief of sigma --yaw-err (the CVOP averages "
+                         "over it), not only the estimate")
     ap.add_argument("--seed", type=int, default=1000, help="differs from training's on purpose")
     a = ap.parse_args(argv)
     from ..common.config import workspace_root
@@ -123,11 +139,12 @@ def main(argv: list[str]) -> int:
         per_class = {}
         for k, (cls, vop) in enumerate(sorted(vops.items())):
             render, recognize, _ = backend(cls, a.seed + k)
-            per_class[cls] = bench_class(vop, render, recognize, a.trials, a.yaw_err, a.seed + k, params)
+            per_class[cls] = bench_class(vop, render, recognize, a.trials, a.yaw_err, a.seed + k, params,
+                                         a.yaw_belief)
             print(f"{cls}: done ({per_class[cls]['trials']} trials)", flush=True)
         overall = {}
         for where, title in (("viewpoint", "one view from the viewpoint (like 000 Fig. 9)"),
-                             ("approach", "frames along the approach (001 III-E; headline)")):
+                             ("approach", "frames along the approach (001 III-E)")):
             print(f"{title}:")
             for cls, r in per_class.items():
                 print(_line(cls, r[where], f"  at {r[where]['mean_distance_m']:.2f} m  (n={r['trials']}, "
@@ -140,7 +157,7 @@ def main(argv: list[str]) -> int:
         if a.json:
             out = {"bench": "vop", "backend": a.backend, "date": _dt.datetime.now(_dt.timezone.utc).isoformat(
                 timespec="seconds"), "vop_dir": str(vdir), "trials_per_class": a.trials,
-                "yaw_err_deg": a.yaw_err, "seed": a.seed, "per_class": per_class, "overall": overall,
+                "yaw_err_deg": a.yaw_err, "yaw_belief": a.yaw_belief, "seed": a.seed, "per_class": per_class, "overall": overall,
                 "vop_provenance": {c: v.provenance for c, v in vops.items()}}
             Path(a.json).parent.mkdir(parents=True, exist_ok=True)
             Path(a.json).write_text(json.dumps(out, indent=1) + "\n")
