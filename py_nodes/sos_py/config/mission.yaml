@@ -7,6 +7,7 @@ mission:
   ct_points: 400            # C_t: depth points on a blob to recognise it directly (002 III step 2)
   direct_min_m: 0.7         # m, no direct look closer than this (camera blind zone)
   direct_min_points: 450    # points a direct look needs to claim; fewer: a candidate to confirm
+  hint_probability: 0.2     # a direct look giving a query this much makes the blob a candidate for it
   ep_threshold: 0.2         # (0,1), EP below which a blob is no candidate for a query (001 III-A: 0.45)
   fallback_ep_threshold: 0.05 # EP threshold once nothing is left and the map is explored (0: give up)
   accept_probability: 0.6   # [0,1], recognizer probability needed to claim a find

@@ -149,7 +149,9 @@ def main(argv: list[str]) -> int:
     trials = []
     print(f"bench mission: {len(jobs)} missions ({len(strategies)} strategies x {len(seeds)} seeds x "
           f"{a.trials} trials) on {a.jobs} processes")
-    with ProcessPoolExecutor(max_workers=max(1, a.jobs)) as ex:
+    # a fresh process per trial: nothing of one mission (module state, PyBullet, the C++ tool
+    # servers) can reach the next, so a trial reruns alike with ./sos demo --seed S --trial T
+    with ProcessPoolExecutor(max_workers=max(1, a.jobs), max_tasks_per_child=1) as ex:
         for r in ex.map(_one, jobs):
             trials.append(r)
             if "error" in r:

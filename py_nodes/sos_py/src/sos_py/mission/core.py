@@ -222,7 +222,8 @@ class Mission:
         for q in self.remaining:
             r = float(rb.get(q, self.p.direct_failure_rb)) if isinstance(rb, dict) else float(rb)
             self.fail_factor[(obj, q)] = self.fail_factor.get((obj, q), 1.0) * max(1e-3, 1.0 - r)
-        if rec.label is not None and rec.probability >= self.p.accept_probability:
+        sparse = how == "direct" and rec.n_points < self.p.direct_min_points
+        if rec.label is not None and rec.probability >= self.p.accept_probability and not sparse:
             # confidently something else: not any query still to find
             self.ruled_out.setdefault(obj, set()).update(self.remaining)
         elif how == "viewpoint" and rec.label is None and rec.n_points == 0:
@@ -276,9 +277,16 @@ class Mission:
                           f"a candidate, to confirm from a viewpoint",
                           object_id=b.id, label=q, probability=float(rec.probability), found=False)
                 continue
-            self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
+            found = self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
             if self.p.strategy not in FAR_GUESS:
                 self.checked.add(b.id)
+            elif not found and not rec.failed:
+                # a look from afar that gives a query real weight ("a tool box, or the tool
+                # pack") makes the blob a candidate whatever the far guess said: go closer
+                for q2 in self.remaining:
+                    pq = float(rec.probabilities.get(q2, 0.0))
+                    if pq >= self.p.hint_probability and q2 not in self.ruled_out.get(b.id, ()):
+                        self.near_hint[(b.id, q2)] = max(self.near_hint.get((b.id, q2), 0.0), pq)
 
     # ------------------------------------------------------------------ geometry helpers
     def _occupancy(self, optimistic: bool = True):
