@@ -202,6 +202,22 @@ def test_sparse_direct_look_is_not_a_claim():
     assert any("only 200 points" in e.message for e in res.events)
 
 
+def test_direct_look_giving_a_query_weight_makes_a_low_ep_blob_a_candidate():
+    class Unsure(FakePorts):
+        def recognize(self, oid, xy, queries):
+            rec = super().recognize(oid, xy, queries)
+            if len(self.recognized) == 1:     # from afar: "a soda can, or the shampoo"
+                return Recognition("soda_can", 0.55, {"soda_can": 0.55, "shampoo_bottle": 0.35}, 800, 1, xy)
+            return rec
+    objects = {1: ("shampoo_bottle", 1.5, 0.0)}
+    ports = Unsure(objects, {1: {"shampoo_bottle": 0.0}}, n_points=2000)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900, hint_probability=0.2)
+    assert res.status == "succeeded" and res.found[0].how == "viewpoint"
+    ports = Unsure(objects, {1: {"shampoo_bottle": 0.0}}, n_points=2000)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900, hint_probability=0.5, budget_m=20.0)
+    assert not res.recovered_all              # below the hint level the far guess's EP 0 stands
+
+
 def test_blob_on_a_wall_is_not_a_candidate():
     objects = {1: ("shampoo_bottle", 3.0, 0.0), 2: ("shampoo_bottle", 5.0, 2.0)}
     eps = {1: {"shampoo_bottle": 0.9}, 2: {"shampoo_bottle": 0.6}}

@@ -118,7 +118,7 @@ SPEC = [
           0.01, 0.99),
     Param("fallback_ep_threshold", 0.05, "EP threshold once nothing is left at ep_threshold and "
           "the map is explored (0 = give up instead)", 0.0, 0.99),
-    Param("accept_probability", 0.5, "recognizer probability needed to claim a query found",
+    Param("accept_probability", 0.6, "recognizer probability needed to claim a query found",
           0.0, 1.0),
     Param("direct_failure_rb", 0.3, "assumed recognition rate of a direct (no viewpoint) look, "
           "for the belief update after it fails", 0.0, 0.99),
@@ -160,7 +160,7 @@ class MissionParams:
     hint_probability: float = 0.2
     ep_threshold: float = 0.2
     fallback_ep_threshold: float = 0.05
-    accept_probability: float = 0.5
+    accept_probability: float = 0.6
     direct_failure_rb: float = 0.3
     view_distance_m: float = 1.0
     frames: int = 4
