@@ -8,6 +8,7 @@ mission:
   direct_min_m: 0.7         # m, no direct look closer than this (camera blind zone)
   direct_min_points: 450    # points a direct look needs to claim; fewer: a candidate to confirm
   hint_probability: 0.2     # a direct look giving a query this much makes the blob a candidate for it
+  sweep_ep: 0.1             # last pass: EP of objects never seen up close, once nothing is left (0: none)
   ep_threshold: 0.2         # (0,1), EP below which a blob is no candidate for a query (001 III-A: 0.45)
   fallback_ep_threshold: 0.05 # EP threshold once nothing is left and the map is explored (0: give up)
   accept_probability: 0.6   # [0,1], recognizer probability needed to claim a find

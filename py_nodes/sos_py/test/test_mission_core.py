@@ -320,8 +320,13 @@ def test_fallback_threshold_finds_a_look_alike_the_far_guess_got_wrong():
     assert res.recovered_all
     assert any("looking at blobs with EP" in e.message for e in res.events)
     m2, res2 = run(FakePorts(objects, eps), ["cookie_pack", "shampoo_bottle"], "full",
-                   fallback_ep_threshold=0.0)
+                   fallback_ep_threshold=0.0, sweep_ep=0.0)
     assert not res2.recovered_all
+    # without the fallback, the last pass over objects never seen up close still finds it
+    m3, res3 = run(FakePorts(objects, eps), ["cookie_pack", "shampoo_bottle"], "full",
+                   fallback_ep_threshold=0.0, sweep_ep=0.1)
+    assert res3.recovered_all
+    assert any("last pass" in e.message for e in res3.events)
 
 
 def test_oracle_that_cannot_recognise_does_not_claim_success():

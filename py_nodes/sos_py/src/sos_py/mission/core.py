@@ -91,6 +91,8 @@ class Mission:
         self._explorer = None
         self._structure_seen: set[int] = set()
         self.near_hint: dict[tuple[int, str], float] = {}   # direct looks disagreeing with far
+        self.seen_close: set[int] = set()   # objects recognised from a clear cloud at least once
+        self.sweep = False                  # the last pass over blobs never seen up close
         self.recognizer_failures = 0
 
     # ------------------------------------------------------------------ control
@@ -126,6 +128,8 @@ class Mission:
             return 0.0
         if self.p.strategy in FAR_GUESS:
             ep0 = max(float(blob.eps.get(q, 0.0)), self.near_hint.get((blob.id, q), 0.0))
+            if self.sweep and blob.id not in self.seen_close:
+                ep0 = max(ep0, self.p.sweep_ep)   # last pass: what was never seen up close
             # every query is there once: a blob that looked like a query found elsewhere is
             # not that one, so its belief goes to what is left
             gone = sum(float(blob.eps.get(f.query, 0.0)) for f in self.found)
@@ -201,6 +205,8 @@ class Mission:
             return False
         self.recognizer_failures = 0
         self.n_recognitions += 1
+        if rec.n_points >= self.p.direct_min_points:
+            self.seen_close.add(int(obj))
         visit = {"object_id": int(obj), "xy": [float(xy[0]), float(xy[1])],
                  "pose": [float(v) for v in pose], "label": rec.label, "prob": float(rec.probability),
                  "n_points": int(rec.n_points), "frames": int(rec.frames), "how": how,
@@ -761,6 +767,14 @@ class Mission:
                         self._plan = None
                         self.emit("guess", f"nothing left at EP >= {self.p.ep_threshold:g}: looking at "
                                   f"blobs with EP >= {self.p.fallback_ep_threshold:g}")
+                        continue
+                    if not self.sweep and self.p.strategy in FAR_GUESS and self.p.sweep_ep > 0:
+                        # budget left and nothing to do: every blob never seen up close gets a
+                        # small EP for what is left (a far guess can be wrong), nearest first
+                        self.sweep = True
+                        self._plan = None
+                        self.emit("guess", f"no candidate and no frontier left: a last pass over the "
+                                  f"objects never seen up close (EP {self.p.sweep_ep:g})")
                         continue
                     status, message = "exhausted", "no candidate, no unresolved object, no frontier left"
                     break

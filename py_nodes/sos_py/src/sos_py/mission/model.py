@@ -114,6 +114,8 @@ SPEC = [
           "candidate to confirm from a viewpoint", 0, 1000000),
     Param("hint_probability", 0.2, "a direct look giving a query at least this probability makes the "
           "blob a candidate for it", 0.0, 1.0),
+    Param("sweep_ep", 0.1, "EP given to objects never seen up close in the last pass, once nothing else "
+          "is left (0 = no last pass)", 0.0, 1.0),
     Param("ep_threshold", 0.2, "EP below which a blob is not a candidate for a query (001 III-A)",
           0.01, 0.99),
     Param("fallback_ep_threshold", 0.05, "EP threshold once nothing is left at ep_threshold and "
@@ -158,6 +160,7 @@ class MissionParams:
     direct_min_m: float = 0.7
     direct_min_points: int = 450
     hint_probability: float = 0.2
+    sweep_ep: float = 0.1
     ep_threshold: float = 0.2
     fallback_ep_threshold: float = 0.05
     accept_probability: float = 0.6
