@@ -8,6 +8,8 @@ navigation:
   stuck_distance: 0.05      # m, displacement that counts as progress
   stuck_yaw: 0.3            # rad, rotation that counts as progress
   max_plan_failures: 3      # consecutive failed replans before NO_PATH
+  detour_factor: 2.0        # NO_PATH after driving more than this x the goal's straight distance ...
+  detour_m: 3.0             # ... plus this (a goal behind an unmapped wall looks reachable); 0 factor: off
   plan:
     safety_margin: 0.05     # m, added to robot.base_radius: untraversable closer than that (0..0.2)
     inflation_radius: 0.55  # m, paths pay extra cost closer than this to obstacles

@@ -173,9 +173,10 @@ class Mission:
                 out.add(b.id)
         return out
 
-    def candidates(self, blobs: list[Blob]) -> list[Blob]:
+    def candidates(self, blobs: list[Blob], structure: set[int] | None = None) -> list[Blob]:
         out = []
-        structure = self.on_structure(blobs)
+        if structure is None:
+            structure = self.on_structure(blobs)
         if structure - self._structure_seen:
             self.emit("guess", f"object(s) {', '.join(map(str, sorted(structure - self._structure_seen)))} "
                       f"lie on a mapped wall or furniture: not candidates")
@@ -247,11 +248,12 @@ class Mission:
         self.ports.publish("blobs", [(b, self.similar(b)) for b in blobs])
         return blobs
 
-    def direct_recognitions(self, blobs: list[Blob]) -> None:
+    def direct_recognitions(self, blobs: list[Blob], structure: set[int] | None = None) -> None:
         """002 III step 2: a blob with a clear cloud (C_s >= C_t) is recognised where it is."""
         if self.p.strategy == "oracle":
             return
-        structure = self.on_structure(blobs)
+        if structure is None:
+            structure = self.on_structure(blobs)
         for b in blobs:
             if not self.remaining or self._stop():
                 return
@@ -453,20 +455,15 @@ class Mission:
             if nav.ok or self.ports.distance_travelled() - before > 0.2:
                 return True
         if self._explorer is None:
-            from sos_py.nav.frontier import FrontierParams
-            # the depth shadows behind small objects are frontiers too; a search skips them
-            # until nothing larger is left (then they may hide an object after all)
-            self._explorer = [Explorer(FrontierParams(min_size=n))
-                              for n in sorted({self.p.frontier_min_cells, min(8, self.p.frontier_min_cells)},
-                                              reverse=True)]
+            self._explorer = Explorer()
+        self._explorer.mark_visited(pose[0], pose[1])
         goal = None
-        for ex in self._explorer:
-            ex.mark_visited(pose[0], pose[1])
-            goal, _ = ex.next_goal(self.ports.grid(), pose)
+        # the depth shadows behind small objects are frontiers too; a search skips them until
+        # nothing longer is left (then they may hide an object after all)
+        for n in (self.p.frontier_min_cells, min(8, self.p.frontier_min_cells)):
+            self._explorer.params.min_size = n
+            goal, _ = self._explorer.next_goal(self.ports.grid(), pose)
             if goal is not None:
-                for other in self._explorer:    # one blacklist: a goal tried is tried for all
-                    if other is not ex:
-                        other.params.blacklist.append(ex.params.blacklist[-1])
                 break
         if goal is None:
             return False
@@ -638,46 +635,45 @@ class Mission:
         from itertools import permutations
 
         from sos_py.plan.paths import GridPathLengths
+        from sos_py.vop.viewpoints import ViewChecker, ViewpointParams
         truth = {}
         for cls, x, y, yaw in self.ports.truth():
             if cls in self.remaining and cls not in truth:
                 truth[cls] = (x, y, yaw)
-        def best_poses(q, tried, k=6):
-            """The VOP's best cells around the true object that are free on the current map
-            (it grows as the robot drives: a cell behind a wall is dropped once it is seen)."""
+        sight = ViewChecker(self.vp_params or ViewpointParams())
+
+        def best_pose(q, tried):
+            """The VOP's best cell around the true object that is free and in sight on the
+            current map (it grows as the robot drives: a cell behind a wall drops out once the
+            wall is seen), away from the poses already ``tried``; None when there is none."""
             x, y, yaw = truth[q]
             occ = self._occupancy()
             free = occ.free_mask(0.25)
             vop = self.vops[q]
-            cells = []
-            for i, a in enumerate(vop.angle_centres_deg()):
-                for j, dd in enumerate(vop.distance_centres_m()):
-                    if dd >= 1.0:   # closer, a small object is at the image's lower edge
-                        cells.append((float(vop.p[i, j]), float(a), float(dd)))
-            cells.sort(key=lambda t: -t[0])
-            poses = []
+            cells = sorted(((float(vop.p[i, j]), float(a), float(dd))
+                            for i, a in enumerate(vop.angle_centres_deg())
+                            for j, dd in enumerate(vop.distance_centres_m())
+                            if dd >= 1.0),   # closer, a small object is at the image's lower edge
+                           key=lambda t: -t[0])
             for _p, a, dd in cells:
                 th = yaw + math.radians(a)
                 vx, vy = x + dd * math.cos(th), y + dd * math.sin(th)
                 r, c = occ.spec.world_to_cell(vx, vy)
                 if not (occ.spec.inside(r, c) and free[int(r), int(c)]):
                     continue
-                if not clear_line(occ, x, y, vx, vy):
-                    continue
                 if any(math.hypot(vx - px, vy - py) < 0.3 for px, py in tried):
                     continue
-                if all(math.hypot(vx - px, vy - py) > 0.3 for px, py, _ in poses):
-                    poses.append((vx, vy, math.atan2(y - vy, x - vx)))
-                if len(poses) >= k:
-                    break
-            return poses
+                if sight.clear((vx, vy), (x, y), occ):
+                    return (vx, vy, math.atan2(y - vy, x - vx))
+            return None
 
-        order = [q for q in truth if best_poses(q, [], 1)]
+        first = {q: best_pose(q, []) for q in truth}
+        order = [q for q in truth if first[q] is not None]
         g = self.ports.grid()
         lengths = GridPathLengths(np.asarray(g.data), g.resolution, (g.origin_x, g.origin_y),
                                   inflation_radius_m=0.2, unknown_free=True, snap_radius_m=0.4)
         pose = self.ports.robot_pose()
-        pts = np.array([pose[:2]] + [best_poses(q, [], 1)[0][:2] for q in order]).reshape(-1, 2)
+        pts = np.array([pose[:2]] + [first[q][:2] for q in order]).reshape(-1, 2)
         D = lengths(pts)
         best, best_len = order, math.inf
         for perm in permutations(range(len(order))):
@@ -695,10 +691,9 @@ class Mission:
             for k in range(6):
                 if q not in self.remaining or self._stop():
                     break
-                poses = best_poses(q, tried, 1)
-                if not poses:
+                vp = best_pose(q, tried)
+                if vp is None:
                     break
-                vp = poses[0]
                 tried.append(vp[:2])
                 oid = -(self.queries.index(q) + 1)   # truth objects have no track id
                 self.execute(Visit([oid], vp, [], self.p.frames,
@@ -732,13 +727,14 @@ class Mission:
                 self.emit("detect", "detect from far", iteration=it)
                 blobs = self.sense()
                 by_id = {b.id: b for b in blobs}
-                self.direct_recognitions(blobs)
+                structure = self.on_structure(blobs)   # one labelling of the map per decision
+                self.direct_recognitions(blobs, structure)
                 if not self.remaining:
                     break
                 if self.p.strategy in FAR_GUESS:
                     self.emit("guess", "far guess and beliefs",
                               beliefs={b.id: self.similar(b) for b in blobs})
-                cands = self.candidates(blobs)
+                cands = self.candidates(blobs, structure)
                 s = self.p.strategy
                 acted = False
                 if s == "full":
@@ -789,17 +785,6 @@ class Mission:
         return MissionResult(status, message, self.p.strategy, list(self.queries), list(self.found),
                              float(self.ports.distance_travelled()), float(self.ports.time()),
                              self.n_recognitions, self.n_viewpoints, list(self.events), list(self.visits))
-
-
-def clear_line(occ, x0, y0, x1, y1, skip_m: float = 0.15) -> bool:
-    """No mapped obstacle on the line of sight from the object at (x0, y0) to (x1, y1), past
-    the first ``skip_m`` (the object's own cells)."""
-    d = math.hypot(x1 - x0, y1 - y0)
-    for t in np.arange(skip_m, d, occ.spec.resolution * 0.5):
-        r, c = occ.spec.world_to_cell(x0 + (x1 - x0) * t / d, y0 + (y1 - y0) * t / d)
-        if occ.spec.inside(r, c) and occ.data[int(r), int(c)] >= 50:
-            return False
-    return True
 
 
 class _FullPlan:

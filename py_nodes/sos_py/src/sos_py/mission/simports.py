@@ -240,8 +240,6 @@ class SimConfig:
     map_every_m: float = 0.3
     max_detect_range_m: float = 6.5
     record_every_s: float = 1.0      # rosbag: images at reduced rate
-    nav_detour_factor: float = 2.0   # a navigation gives up after this x the goal's distance ...
-    nav_detour_m: float = 3.0        # ... plus this much travel
 
 
 class SimPorts:
@@ -450,19 +448,10 @@ class SimPorts:
         if st != NavStatus.ACTIVE:
             return NavOutcome(False, nav.message)
         version = id(self.mapper._grid)
-        # a goal in unknown space behind a wall can look reachable until the map closes the
-        # gaps: give up after a detour much longer than the goal is far
-        start = self.travelled
-        allowed = self.cfg.nav_detour_factor * math.hypot(pose[0] - self.w.odom_pose()[0],
-                                                          pose[1] - self.w.odom_pose()[1]) + self.cfg.nav_detour_m
         while True:
             if stop():
                 nav.cancel("mission stopped")
                 return NavOutcome(False, "stopped")
-            if self.travelled - start > allowed:
-                nav.cancel("no progress")
-                return NavOutcome(False, f"no way found: {self.travelled - start:.1f} m driven, "
-                                         f"{allowed:.1f} m allowed for this goal")
             g = self.mapper.grid()
             if id(g) != version:
                 nav.set_grid(g)

@@ -36,6 +36,9 @@ class NavigatorParams:
     stuck_distance: float = 0.05      # m, motion that counts as progress
     stuck_yaw: float = 0.3            # rad, rotation that counts as progress
     max_plan_failures: int = 3        # consecutive failed replans (on new grids) before giving up
+    detour_factor: float = 2.0        # a goal in unknown space behind a wall looks reachable until
+    detour_m: float = 3.0             # the map closes the gaps: NO_PATH after driving more than
+                                      # detour_factor x the straight distance + detour_m (0: off)
     check_period: float = 0.5         # s, check the path against a new grid at most this often
     window_margin: float = 1.0        # m of unknown kept around the seen part of the grid
 
@@ -102,6 +105,8 @@ class Navigator:
         self.goal = np.asarray(goal_xy, dtype=float).reshape(2)
         self.goal_yaw = None if goal_yaw is None or not math.isfinite(goal_yaw) else float(goal_yaw)
         self.t_start = t
+        self._max_travel = (self.p.detour_factor * math.hypot(self.goal[0] - pose[0], self.goal[1] - pose[1])
+                            + self.p.detour_m) if self.p.detour_factor > 0 else math.inf
         self._ref = (t, pose[0], pose[1], pose[2])
         self._last_pose = pose
         self._failures = 0
@@ -132,6 +137,9 @@ class Navigator:
         self._last_pose = pose
         if t - self.t_start > self.p.timeout:
             return self._stop(NavStatus.TIMEOUT, f"goal not reached within {self.p.timeout:.0f} s")
+        if self.travelled > self._max_travel:
+            return self._stop(NavStatus.NO_PATH, f"no way found: {self.travelled:.1f} m driven, "
+                                                 f"{self._max_travel:.1f} m allowed for this goal")
         t0, x0, y0, yaw0 = self._ref
         if math.hypot(x - x0, y - y0) > self.p.stuck_distance or abs(yaw - yaw0) > self.p.stuck_yaw:
             self._ref = (t, x, y, yaw)
