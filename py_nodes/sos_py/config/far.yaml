@@ -5,8 +5,11 @@
 model: py_nodes/sos_py/models/far_library.npz  # far model (.npz) from ./sos train far
 queries: []                 # object names to search for; set by the mission (unknown names fail at start)
 ep_threshold: 0.45          # (0,1), EP below which a query is ruled out for a blob (001 III-A: 0.45)
-p_clip: 0.001               # (0,0.5), each view's score is clipped to [p, 1-p] before fusion:
-                            #   one view moves a query's log-odds by at most log((1-p)/p) = 6.9
+p_clip: 0.03                # (0,0.5), each view's score is clipped to [p, 1-p] before fusion:
+                            #   one view moves a query's log-odds by at most log((1-p)/p) = 3.5.
+                            #   In missions a few views in 20 are garbage (a partial mask, two
+                            #   objects in one blob) and score exactly 0; at 0.001 four of them
+                            #   outvote twenty good views (mission README, "far EPs")
 use_chamfer: true           # refine the pose from far by directional chamfer matching (001 III-C-2)
 pose_min_score: 0.05        # [0,1], pose only for queries whose score in the view reaches this
 image_buffer: 30            # images kept to match detection stamps (1-300)

@@ -37,6 +37,32 @@ def test_one_confident_wrong_view_is_outvoted_by_clipping():
     assert b.eps(1)["a"] > 0.5
 
 
+def test_a_few_garbage_views_do_not_outvote_many_good_ones_at_the_default_clip():
+    # what missions showed: a shampoo blob scored ~0.9 in most views and exactly 0 in a few
+    # (partial masks); at p_clip 1e-3 five zeros outweigh twelve 0.9s, at the default they do not
+    views = [0.9] * 12 + [0.0] * 5
+    old = FarBelief(["a"], p_clip=1e-3)
+    new = FarBelief(["a"])
+    for p in views:
+        old.update(1, [p])
+        new.update(1, [p])
+    assert old.eps(1)["a"] < 0.2 < 0.9 < new.eps(1)["a"]
+    # and a blob that is not the query (scores ~0 with one stray 0.9) stays out
+    no = FarBelief(["a"])
+    for p in [0.0] * 8 + [0.9]:
+        no.update(1, [p])
+    assert no.eps(1)["a"] < 0.01
+
+
+def test_the_mission_and_the_node_fuse_with_far_yaml_settings():
+    from sos_py.far.guess import FarGuesser
+    from sos_py.mission.models import far_params
+    import inspect
+    cfg = far_params()
+    assert cfg["p_clip"] == inspect.signature(FarGuesser).parameters["p_clip"].default
+    assert cfg["p_clip"] == inspect.signature(FarBelief).parameters["p_clip"].default
+
+
 def test_bad_scores_give_no_update_with_a_reason():
     b = FarBelief(["a", "b"])
     r = b.update(3, [np.nan, 0.5])

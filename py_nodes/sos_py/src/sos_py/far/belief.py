@@ -69,10 +69,12 @@ class FarBelief:
     """Existential-probability and pose beliefs of every tracked blob for a fixed set of queries.
 
     ``ep_threshold`` (0.45 in 001 III-A) decides membership of S_q^v; ``p_clip`` bounds each
-    view's score away from 0 and 1 (1e-3: one view moves the log-odds by at most 6.9).
+    view's score away from 0 and 1 (0.03: one view moves the log-odds by at most 3.5; a view
+    is an outlier - a partial mask, two objects in one blob - now and then, and the views of
+    one blob are not independent).
     """
 
-    def __init__(self, queries, known_objects=None, ep_threshold: float = 0.45, p_clip: float = 1e-3,
+    def __init__(self, queries, known_objects=None, ep_threshold: float = 0.45, p_clip: float = 0.03,
                  yaw_floor: float = 1e-3):
         queries = list(queries)
         if not queries:
@@ -180,7 +182,7 @@ class FarBelief:
         self.blobs.pop(blob_id, None)
 
 
-def fuse_eps(score_rows: np.ndarray, p_clip: float = 1e-3) -> np.ndarray:
+def fuse_eps(score_rows: np.ndarray, p_clip: float = 0.03) -> np.ndarray:
     """EP after the views in ``score_rows`` (n_views, n_queries): eq. 4 of 001, vectorized."""
     p = np.clip(np.asarray(score_rows, float), p_clip, 1.0 - p_clip)
     lo = (np.log(p) - np.log1p(-p)).sum(axis=0)

@@ -45,7 +45,7 @@ class FarGuesser:
     it (pose w.r.t. an object the blob is clearly not is meaningless, and costs time).
     """
 
-    def __init__(self, model: FarModel, queries, ep_threshold: float = 0.45, p_clip: float = 1e-3,
+    def __init__(self, model: FarModel, queries, ep_threshold: float = 0.45, p_clip: float = 0.03,
                  use_chamfer: bool = True, pose_min_score: float = 0.05):
         self.model = model
         self.queries = list(queries)

@@ -37,6 +37,17 @@ def far_model_path(explicit: str | None = None) -> Path:
                        "py_nodes/sos_py/models/far_library.npz")
 
 
+def far_params() -> dict:
+    """The far guess's fusion settings from ``config/far.yaml`` (what the far_guess node reads),
+    so lockstep missions fuse views as the ROS stack does."""
+    import yaml
+    try:
+        cfg = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml")) or {}
+    except OSError:
+        cfg = {}
+    return {k: cfg[k] for k in ("ep_threshold", "p_clip", "use_chamfer", "pose_min_score") if k in cfg}
+
+
 def load_far_model(explicit: str | None = None):
     from sos_py.far.model import ModelError, load
     path = far_model_path(explicit)

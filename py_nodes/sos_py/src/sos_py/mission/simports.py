@@ -277,7 +277,8 @@ class SimPorts:
         self.guesser = None
         if far_model is not None:
             from sos_py.far.guess import FarGuesser
-            self.guesser = FarGuesser(far_model, self.queries)
+            from .models import far_params
+            self.guesser = FarGuesser(far_model, self.queries, **far_params())
         self.recognizer = recognizer
         if recognizer is None:
             from .nearport import NearPort, NearPortError
