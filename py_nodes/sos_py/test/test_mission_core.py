@@ -202,6 +202,35 @@ def test_sparse_direct_look_is_not_a_claim():
     assert any("only 200 points" in e.message for e in res.events)
 
 
+def test_empty_direct_look_is_no_evidence_and_is_tried_again_after_a_new_view():
+    # C_s comes from the blob's latest detection; from where the robot stopped the position
+    # returned no depth at all: no belief update, and another look once the blob is seen again
+    class Blind(FakePorts):
+        views = 5
+
+        def blobs(self):
+            out = super().blobs()
+            for b in out:
+                b.n_views = self.views
+            return out
+
+        def recognize(self, oid, xy, queries):
+            if not self.recognized:
+                self.recognized.append(oid)
+                return Recognition(None, 0.0, {}, 0, 1, None, "no depth within 0.70 m of (1.50, 0.00)")
+            return super().recognize(oid, xy, queries)
+    ports = Blind({1: ("shampoo_bottle", 1.5, 0.0)}, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
+    m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", ct_points=900), vops())
+    m.direct_recognitions(ports.blobs())
+    assert ports.recognized == [1] and m.remaining == ["shampoo_bottle"]
+    assert m.fail_factor == {} and m.ep(ports.blobs()[0], "shampoo_bottle") == pytest.approx(0.9)
+    m.direct_recognitions(ports.blobs())          # no new view of it: no second look
+    assert ports.recognized == [1]
+    ports.views = 6
+    m.direct_recognitions(ports.blobs())
+    assert ports.recognized == [1, 1] and m.found[0].how == "direct"
+
+
 def test_direct_look_giving_a_query_weight_makes_a_low_ep_blob_a_candidate():
     class Unsure(FakePorts):
         def recognize(self, oid, xy, queries):

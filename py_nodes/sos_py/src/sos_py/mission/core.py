@@ -79,6 +79,7 @@ class Mission:
         self.ruled_out: dict[int, set] = {}
         self.checked: set[int] = set()          # objects looked at once (simple strategies)
         self.direct_done: set[int] = set()
+        self.direct_blind: dict[int, tuple[int, int]] = {}   # id -> (n_views then, empty looks)
         self.stepped: dict[int, int] = {}
         self.failed_goals: list[tuple[float, float]] = []
         self.events: list[Event] = []
@@ -259,6 +260,9 @@ class Mission:
                 return
             if b.id in self.direct_done or b.id in self.found_objects or b.id in structure:
                 continue
+            if b.id in self.direct_blind and (b.n_views <= self.direct_blind[b.id][0]
+                                              or self.direct_blind[b.id][1] >= 3):
+                continue    # the last look saw nothing there: again only after a new view
             if b.n_depth_points < self.p.ct_points or b.n_views < self.p.min_blob_views:
                 continue
             rx, ry, _ = self.ports.robot_pose()
@@ -271,6 +275,15 @@ class Mission:
                       f">= C_t={self.p.ct_points}: recognising from the current cloud",
                       object_id=b.id)
             rec = self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
+            if not rec.failed and rec.label is None and rec.n_points == 0:
+                # C_s came from the blob's latest detection, made on the way; from where the
+                # robot stopped the position has no return at all (beyond depth range, or
+                # hidden): that is no evidence about the object, not a failed recognition
+                self.direct_done.discard(b.id)
+                self.direct_blind[b.id] = (b.n_views, self.direct_blind.get(b.id, (0, 0))[1] + 1)
+                self.emit("recognize", f"object {b.id}: no depth returns there from here "
+                          f"({rec.message}); no belief update", object_id=b.id, found=False)
+                continue
             rb = {q: self.p.direct_failure_rb for q in self.remaining}
             q = rec.label
             sparse = rec.n_points < self.p.direct_min_points
