@@ -83,3 +83,29 @@ def test_grid_geometry_and_bad_input():
         cvop(Blob(1, 0, 0, [QueryBelief("zz", 0.9)]), {"a": VA}, OccupancyGrid.all_free(SPEC))
     with pytest.raises(VopError, match="cells"):
         OccupancyGrid(SPEC, np.zeros(10))
+
+
+def test_position_uncertainty_gives_the_expected_vop_over_where_the_object_may_be():
+    from sos_py.vop.cvop import query_potentials
+    from sos_py.vop.vop import uniform_vop
+    spec = GridSpec(0.05, 121, 121, -3.025, -3.025)
+    v = uniform_vop("u", 0.9, edges_m=(0.75, 1.0, 1.5, 2.0))
+    sharp = query_potentials(Blob(1, 0.0, 0.0, [QueryBelief("u", 1.0, 0.0)]), {"u": v}, spec)["u"]
+    fuzzy = query_potentials(Blob(1, 0.0, 0.0, [QueryBelief("u", 1.0, 0.0)], sigma_m=0.15), {"u": v}, spec)["u"]
+    X, Y = spec.cell_centres()
+    d = np.hypot(X, Y)
+    # the mass is kept (a convolution), the edges of the ring are smeared
+    assert fuzzy.sum() == pytest.approx(sharp.sum(), rel=1e-3)
+    ring = (d > 0.76) & (d < 0.8)
+    mid = (d > 1.3) & (d < 1.45)
+    assert sharp[ring].mean() == pytest.approx(0.9) and fuzzy[ring].mean() < 0.6
+    # in the middle of the ring the Gaussian sees (almost) only ring
+    assert fuzzy[mid].mean() == pytest.approx(0.9, abs=0.02)
+    # by hand at one cell: the Gaussian-weighted mean of the sharp map around it
+    r, c = 60, 60 + 16                                  # 0.8 m east of the object
+    k = np.exp(-0.5 * (((X - X[r, c]) ** 2 + (Y - Y[r, c]) ** 2) / 0.15 ** 2))
+    assert fuzzy[r, c] == pytest.approx(float((k * sharp).sum() / k.sum()), abs=0.01)
+    # the params' floor applies when the blob says less
+    floor = query_potentials(Blob(1, 0.0, 0.0, [QueryBelief("u", 1.0, 0.0)]), {"u": v}, spec,
+                             position_sigma_m=0.15)["u"]
+    np.testing.assert_allclose(floor, fuzzy)

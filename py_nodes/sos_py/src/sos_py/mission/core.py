@@ -368,7 +368,7 @@ class Mission:
             bins = np.asarray(b.yaw_bins_deg.get(q, []), float)
             bel = np.asarray(b.yaw_belief.get(q, []), float)
             beliefs.append(QueryBelief(q, float(e), float(b.yaw_deg.get(q, 0.0)), bins, bel))
-        return VBlob(int(b.id), float(b.x), float(b.y), beliefs)
+        return VBlob(int(b.id), float(b.x), float(b.y), beliefs, float(b.sigma_m))
 
     def vop_viewpoints(self, blobs: list[Blob], joint: bool = True):
         """VOP viewpoints (001 III-D) of the candidate blobs, or [] when none can be made."""

@@ -138,6 +138,7 @@ class Blob:
     x: float
     y: float
     beliefs: list[QueryBelief]
+    sigma_m: float = 0.0        # position uncertainty (1-sigma per axis) of (x, y)
 
     def belief(self, query: str) -> QueryBelief:
         for b in self.beliefs:
@@ -180,9 +181,16 @@ def rotated_vop_on_grid(vop: Vop, spec: GridSpec, x: float, y: float, yaws_deg, 
 
 
 def query_potentials(blob: Blob, vops: dict[str, Vop], spec: GridSpec, queries=None,
-                     pose_mode: str = "expected") -> dict[str, np.ndarray]:
-    """Unweighted rotated VOP of each query on the grid (the ``p(E|v)`` of 001 eq. 6)."""
+                     pose_mode: str = "expected", position_sigma_m: float = 0.0) -> dict[str, np.ndarray]:
+    """Unweighted rotated VOP of each query on the grid (the ``p(E|v)`` of 001 eq. 6).
+
+    With a position uncertainty (the larger of ``blob.sigma_m`` and ``position_sigma_m``) the
+    VOP is the expected one over where the object may really be: the rotated VOP convolved
+    with that Gaussian. Near the object this matters most: at the inner ring a blob 20 cm off
+    towards the robot is below the image's lower edge.
+    """
     out = {}
+    sigma = max(float(getattr(blob, "sigma_m", 0.0) or 0.0), float(position_sigma_m))
     for b in blob.beliefs:
         if queries is not None and b.query not in queries:
             continue
@@ -190,7 +198,11 @@ def query_potentials(blob: Blob, vops: dict[str, Vop], spec: GridSpec, queries=N
             raise VopError(f"no VOP for query class '{b.query}' (blob {blob.id}); "
                            f"have: {', '.join(sorted(vops)) or 'none'}")
         yaws, w = b.yaw_distribution(pose_mode)
-        out[b.query] = rotated_vop_on_grid(vops[b.query], spec, blob.x, blob.y, yaws, w)
+        pot = rotated_vop_on_grid(vops[b.query], spec, blob.x, blob.y, yaws, w)
+        if sigma > 0.5 * spec.resolution:
+            from scipy.ndimage import gaussian_filter
+            pot = gaussian_filter(pot, sigma / spec.resolution, mode="constant", truncate=3.0)
+        out[b.query] = pot
     return out
 
 
@@ -202,7 +214,8 @@ def cvop(blob: Blob, vops: dict[str, Vop], occupancy: OccupancyGrid, queries=Non
     ``queries`` restricts the minimum to those queries (the set S_q^v); default all beliefs.
     """
     if per_query is None:
-        per_query = query_potentials(blob, vops, occupancy.spec, queries, pose_mode)
+        per_query = query_potentials(blob, vops, occupancy.spec, queries, pose_mode,
+                                     getattr(blob, "sigma_m", 0.0))
     if not per_query:
         raise VopError(f"blob {blob.id} has no query beliefs to build a CVOP from")
     ep = {b.query: float(np.clip(b.ep, 0.0, 1.0)) for b in blob.beliefs}

@@ -44,6 +44,7 @@ class ViewpointParams:
 
     ep_min: float = 0.45            # queries with a lower EP are not in S_q^v (001 III-A)
     pose_mode: str = "expected"     # 'expected' over the yaw belief, or 'mode' (its argmax)
+    position_sigma_m: float = 0.15  # m, least blob position uncertainty the VOP is averaged over
     high_rel: float = 0.8           # high-potential cells: >= high_rel * max(CVOP) ...
     high_abs: float = 0.2           # ... and >= high_abs
     min_cluster_cells: int = 3
@@ -306,7 +307,7 @@ def blob_maps(blob: Blob, vops: dict[str, Vop], occ: OccupancyGrid,
     queries = [b.query for b in blob.beliefs if b.ep >= params.ep_min]
     if not queries:
         return None
-    per_q = query_potentials(blob, vops, occ.spec, queries, params.pose_mode)
+    per_q = query_potentials(blob, vops, occ.spec, queries, params.pose_mode, params.position_sigma_m)
     cv = cvop(blob, vops, occ, queries, params.pose_mode, params.inflate_m, per_query=per_q)
     X, Y = occ.spec.cell_centres()
     return BlobMaps(blob, queries, per_q, cv, np.hypot(X - blob.x, Y - blob.y))
