@@ -4,7 +4,7 @@ import json
 import pytest
 
 from sos_py.mission.model import Event, Found
-from sos_py.report.summary import markdown, score
+from sos_py.report.summary import markdown, missed, score
 
 TRUTH = [{"id": 1, "class_name": "shampoo_bottle", "x": 2.0, "y": 1.0, "yaw": 0.0},
          {"id": 2, "class_name": "cookie_pack", "x": 4.0, "y": -1.0, "yaw": 1.0},
@@ -35,6 +35,29 @@ def test_markdown_lists_finds_and_missing():
            "sim_s": 20.0, "wall_s": 5.0, "found": found, "events": [Event("plan", "x").to_dict()]}
     md = markdown(rep)
     assert "| shampoo_bottle | 4 |" in md and "Not found: cookie_pack." in md
+
+
+def test_missed_queries_are_explained_from_the_tracks_near_the_true_object():
+    truth = [dict(t, role="query") for t in TRUTH[:2]] + [dict(TRUTH[2], role="clutter")]
+    rep = {"queries": ["shampoo_bottle", "cookie_pack"], "strategy": "full", "seed": 1, "status": "budget",
+           "message": "m", "recovered_all": False, "n_correct": 0, "false_claims": 1, "path_length_m": 9.0,
+           "sim_s": 20.0, "wall_s": 5.0, "events": [], "truth": truth,
+           # the cookie pack claimed on the soda can: a false claim is a miss too
+           "found": [{"query": "cookie_pack", "object_id": 8, "x": 4.1, "y": 1.5, "probability": 0.7,
+                      "how": "direct", "distance_m": 2.0, "correct": False, "truth_class": "soda_can"}],
+           "blobs": [{"id": 7, "n_views": 6, "eps": {"shampoo_bottle": 0.01}, "nearest_truth": 1, "nearest_m": 0.3,
+                      "far_scores": [[0.0, 0.2], [0.9, 0.1]]},
+                     {"id": 8, "n_views": 2, "eps": {}, "nearest_truth": 3, "nearest_m": 0.05, "far_scores": []},
+                     {"id": 9, "n_views": 1, "eps": {}, "nearest_truth": 1, "nearest_m": 0.9, "far_scores": []}],
+           "visits": [{"object_id": 7, "label": "soda_can", "prob": 0.8, "n_points": 300, "how": "direct"}]}
+    m = {r["query"]: r for r in missed(rep)}
+    assert set(m) == {"shampoo_bottle", "cookie_pack"}
+    (t,) = m["shampoo_bottle"]["tracks"]          # blob 9 lies 0.9 m away: another object
+    assert t["blob"] == 7 and t["mean_far_score"] == pytest.approx(0.45) and t["looks"] == [("soda_can", 0.8, 300, "direct")]
+    assert m["cookie_pack"]["tracks"] == []
+    md = markdown(rep)
+    assert "blob 7, 0.30 m off, 6 far views, EP 0.01" in md
+    assert "cookie_pack (true object 2 at (4.00, -1.00)): never detected from far" in md
 
 
 def test_path_picture(tmp_path):

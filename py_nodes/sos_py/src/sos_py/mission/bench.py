@@ -55,7 +55,8 @@ def _one(job):
         keep = ("strategy", "seed", "trial", "status", "recovered_all", "n_correct", "false_claims",
                 "object_accuracy", "path_length_m", "sim_s", "wall_s", "recognitions", "viewpoints_visited")
         return {k: rep[k] for k in keep} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y")}
-                                                       for f in rep["found"]]}
+                                                       for f in rep["found"]],
+                                             "missed": rep.get("missed", [])}
     except Exception as e:  # noqa: BLE001 - one failed trial must not lose the others
         return {"strategy": strategy, "seed": seed, "trial": trial, "error": f"{type(e).__name__}: {e}"}
 

@@ -28,6 +28,21 @@ def _arena_dict(arena) -> dict:
             "robot_start": list(arena.robot_start), "floor_type": arena.floor_type}
 
 
+def _blob_dict(b, tr, truth) -> dict:
+    """A blob for the report; with, for evaluation, its world position, the nearest true object
+    and the far scores of each view (what tells why a query was missed)."""
+    out = {"id": b.id, "x": round(b.x, 3), "y": round(b.y, 3), "n_views": b.n_views,
+           "n_depth_points": b.n_depth_points, "eps": {q: round(e, 3) for q, e in b.eps.items()}}
+    if tr is not None and tr.world_xy is not None:
+        wx, wy = tr.world_xy
+        near = min(truth, key=lambda o: math.hypot(o["x"] - wx, o["y"] - wy), default=None)
+        out |= {"world_xy": [round(wx, 3), round(wy, 3)], "far_scores": tr.scores}
+        if near is not None:
+            out |= {"nearest_truth": near["id"], "nearest_class": near["class_name"],
+                    "nearest_m": round(math.hypot(near["x"] - wx, near["y"] - wy), 3)}
+    return out
+
+
 def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
               trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
               far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
@@ -131,11 +146,11 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
            "segmentation_ms_mean": round(float(np.mean(ports.seg_ms)), 1) if ports.seg_ms else None,
            "far_model": str(far_path), "vops": vop_src, "interim": interim,
            "visits": np_free(res.visits),
-           "blobs": [{"id": b.id, "x": round(b.x, 3), "y": round(b.y, 3), "n_views": b.n_views,
-                      "n_depth_points": b.n_depth_points, "eps": {q: round(e, 3) for q, e in b.eps.items()}}
-                     for b in ports.blobs()], "events": [np_free(e.to_dict()) for e in res.events],
+           "blobs": [_blob_dict(b, ports.tracker.tracks.get(b.id), truth) for b in ports.blobs()], "events": [np_free(e.to_dict()) for e in res.events],
            "path": [[round(v, 3) for v in p] for p in ports.path], "truth": truth,
            "arena": _arena_dict(arena)}
+    from sos_py.report.summary import missed
+    rep["missed"] = missed(rep)
     if out_dir is not None:
         if picture:
             from sos_py.report.draw import draw_mission

@@ -114,6 +114,10 @@ class Track:
     distance_m: float = math.inf
     last_seen: float = 0.0
     crops: list = field(default_factory=list)
+    # evaluation only (the report; the mission never reads them): where the latest detection
+    # lies in the world frame, and every view's far scores
+    world_xy: tuple | None = None
+    scores: list = field(default_factory=list)
 
 
 class BlobTracker:
@@ -409,6 +413,8 @@ class SimPorts:
             tr = self.tracker.update(det.world_xy, max(var, 1e-4), det.n_depth_points,
                                      det.distance_m, self.time())
             det.track_id = tr.id
+            T_w = pose_matrix(*self.w.robot_pose()) @ np.linalg.inv(pose_matrix(*pose2))
+            tr.world_xy = tuple(float(v) for v in (T_w @ np.array([tr.x, tr.y, 0.0, 1.0]))[:2])
             kept.append(det)
             if self.guesser is not None:
                 from sos_py.far.guess import Blob as FBlob
@@ -416,8 +422,10 @@ class SimPorts:
                 cx, cy = pose2[0], pose2[1]
                 bearing = math.degrees(math.atan2(tr.y - cy, tr.x - cx))
                 try:
-                    self.guesser.observe(FBlob(tr.id, np.ascontiguousarray(f2.rgb[y0:y1, x0:x1]),
-                                               det.mask.astype(np.uint8), None, bearing_deg=bearing))
+                    obs = self.guesser.observe(FBlob(tr.id, np.ascontiguousarray(f2.rgb[y0:y1, x0:x1]),
+                                                     det.mask.astype(np.uint8), None, bearing_deg=bearing))
+                    if obs.updated:
+                        tr.scores.append([round(obs.scores[q], 4) for q in self.queries])
                 except RuntimeError as e:   # far.model.ModelError: a model of other features
                     raise PortError(f"far guess: {e} (retrain: ./sos train far --library)") from None
         if self.recorder is not None:

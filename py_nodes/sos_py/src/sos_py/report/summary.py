@@ -31,6 +31,56 @@ def score(found: list[dict], truth: list[dict], queries: list[str], match_m: flo
             "object_accuracy": (sum(f["correct"] for f in found) / len(queries)) if queries else 0.0}
 
 
+def missed(rep: dict, match_m: float = 0.5) -> list[dict]:
+    """Why each query not found correctly was missed (evaluation: reads ground truth).
+
+    For the true object of each such query: the tracks that lay within ``match_m`` of it (the
+    report's blobs carry their world position and nearest true object), their EP for the
+    query, far views and mean far score, and what the near recognizer said at each look.
+    """
+    got = {f["query"] for f in rep.get("found", []) if f.get("correct")}
+    out = []
+    for q in rep.get("queries", []):
+        if q in got:
+            continue
+        objs = [o for o in rep.get("truth", []) if o["class_name"] == q and o.get("role") == "query"]
+        for o in objs:
+            tracks = []
+            for b in rep.get("blobs", []):
+                if b.get("nearest_truth") != o["id"] or b.get("nearest_m", math.inf) > match_m:
+                    continue
+                sc = [row[rep["queries"].index(q)] for row in b.get("far_scores", [])]
+                looks = [(v.get("label"), round(float(v.get("prob", 0.0)), 2), int(v.get("n_points", 0)), v.get("how"))
+                         for v in rep.get("visits", []) if v.get("object_id") == b["id"]]
+                tracks.append({"blob": b["id"], "off_m": b["nearest_m"], "ep": b.get("eps", {}).get(q),
+                               "far_views": b.get("n_views"),
+                               "mean_far_score": round(sum(sc) / len(sc), 3) if sc else None,
+                               "looks": looks})
+            out.append({"query": q, "truth_id": o["id"], "x": round(o["x"], 2), "y": round(o["y"], 2),
+                        "tracks": tracks})
+    return out
+
+
+def _missed_lines(rep: dict) -> list[str]:
+    rows = missed(rep)
+    if not rows:
+        return []
+    lines = ["", "## Why queries were missed (evaluation, ground truth)", ""]
+    for m in rows:
+        if not m["tracks"]:
+            lines.append(f"- {m['query']} (true object {m['truth_id']} at ({m['x']:.2f}, {m['y']:.2f})): "
+                         f"never detected from far within 0.5 m")
+            continue
+        for t in m["tracks"]:
+            looks = "; ".join(f"{h}: {lab or 'nothing'} p={p:.2f}, {n} points" for lab, p, n, h in t["looks"])
+            ep = "none" if t["ep"] is None else f"{t['ep']:.2f}"
+            lines.append(f"- {m['query']} (true object {m['truth_id']} at ({m['x']:.2f}, {m['y']:.2f})): "
+                         f"blob {t['blob']}, {t['off_m']:.2f} m off, {t['far_views']} far views, EP {ep} "
+                         f"(mean far score {t['mean_far_score']}); "
+                         + (f"looked at: {looks}" if looks else "never looked at up close"))
+    return lines
+
+
 def markdown(rep: dict) -> str:
     lines = [f"# Search mission: {', '.join(rep['queries'])}", "",
              f"- strategy: `{rep['strategy']}`, seed {rep['seed']}, status **{rep['status']}** "
@@ -49,6 +99,7 @@ def markdown(rep: dict) -> str:
     missing = [q for q in rep["queries"] if q not in {f["query"] for f in rep["found"]}]
     if missing:
         lines += ["", f"Not found: {', '.join(missing)}."]
+    lines += _missed_lines(rep)
     if rep.get("interim"):
         lines += ["", "Interim stand-ins used in this run: " + "; ".join(rep["interim"]) + "."]
     lines += ["", "## Phases", ""]
