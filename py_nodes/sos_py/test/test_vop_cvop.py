@@ -109,3 +109,15 @@ def test_position_uncertainty_gives_the_expected_vop_over_where_the_object_may_b
     floor = query_potentials(Blob(1, 0.0, 0.0, [QueryBelief("u", 1.0, 0.0)]), {"u": v}, spec,
                              position_sigma_m=0.15)["u"]
     np.testing.assert_allclose(floor, fuzzy)
+
+
+def test_a_blob_without_a_position_uncertainty_estimate_gets_the_floor():
+    from sos_py.vop.cvop import query_potentials
+    from sos_py.vop.vop import uniform_vop
+    spec = GridSpec(0.05, 61, 61, -1.525, -1.525)
+    v = uniform_vop("u", 0.9, edges_m=(0.75, 1.0, 1.25))
+    nan = query_potentials(Blob(1, 0.0, 0.0, [QueryBelief("u", 1.0, 0.0)], sigma_m=float("nan")), {"u": v}, spec,
+                           position_sigma_m=0.1)["u"]
+    ok = query_potentials(Blob(1, 0.0, 0.0, [QueryBelief("u", 1.0, 0.0)]), {"u": v}, spec, position_sigma_m=0.1)["u"]
+    assert np.isfinite(nan).all()
+    np.testing.assert_allclose(nan, ok)

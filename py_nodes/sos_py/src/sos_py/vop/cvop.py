@@ -190,7 +190,8 @@ def query_potentials(blob: Blob, vops: dict[str, Vop], spec: GridSpec, queries=N
     towards the robot is below the image's lower edge.
     """
     out = {}
-    sigma = max(float(getattr(blob, "sigma_m", 0.0) or 0.0), float(position_sigma_m))
+    s = float(blob.sigma_m)
+    sigma = max(s if math.isfinite(s) else 0.0, float(position_sigma_m))   # NaN: no estimate
     for b in blob.beliefs:
         if queries is not None and b.query not in queries:
             continue
@@ -215,7 +216,7 @@ def cvop(blob: Blob, vops: dict[str, Vop], occupancy: OccupancyGrid, queries=Non
     """
     if per_query is None:
         per_query = query_potentials(blob, vops, occupancy.spec, queries, pose_mode,
-                                     getattr(blob, "sigma_m", 0.0))
+                                     blob.sigma_m)
     if not per_query:
         raise VopError(f"blob {blob.id} has no query beliefs to build a CVOP from")
     ep = {b.query: float(np.clip(b.ep, 0.0, 1.0)) for b in blob.beliefs}
