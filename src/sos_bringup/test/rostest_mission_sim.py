@@ -2,7 +2,6 @@
 """rostest: a full search mission in the simulator recovers every query correctly within the
 budget; bad goals are aborted with a clear message; feedback arrives on phase changes."""
 import math
-import threading
 import unittest
 
 import actionlib
@@ -10,51 +9,11 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 
-from nav_msgs.msg import Odometry
-
 from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, GroundTruthObjectArray
 
+from sim_drift import Drift
+
 MATCH_M = 0.35
-
-
-def _yaw(q):
-    return 2.0 * math.atan2(q.z, q.w)
-
-
-class Drift:
-    """world <- odom from the simulator's true and drifting odometry poses of one stamp. Claims
-    are in odom, which drifts from world (= odom at start) by the odometry's turn bias: ~6 deg per
-    full turn, 0.6-1 m at 3-5 m after a mission's turns. Scoring only (as mission.demo does)."""
-
-    def __init__(self):
-        self.lock = threading.Lock()
-        self.odom, self.true = {}, {}
-        rospy.Subscriber("odom", Odometry, self._on, callback_args=self.odom, queue_size=50)
-        rospy.Subscriber("sim_ground_truth/odom", Odometry, self._on, callback_args=self.true,
-                         queue_size=50)
-
-    def _on(self, m, into):
-        p = m.pose.pose
-        with self.lock:
-            into[m.header.stamp] = (p.position.x, p.position.y, _yaw(p.orientation))
-            if len(into) > 400:
-                del into[min(into)]
-
-    def world_from_odom(self):
-        """(c, s, tx, ty) of the latest stamp with both poses; None before the first pair."""
-        with self.lock:
-            both = set(self.odom) & set(self.true)
-            if not both:
-                return None
-            t = max(both)
-            (xo, yo, ao), (xw, yw, aw) = self.odom[t], self.true[t]
-        c, s = math.cos(aw - ao), math.sin(aw - ao)
-        return c, s, xw - (c * xo - s * yo), yw - (s * xo + c * yo)
-
-    @staticmethod
-    def apply(T, x, y):
-        c, s, tx, ty = T
-        return c * x - s * y + tx, s * x + c * y + ty
 
 
 class MissionSim(unittest.TestCase):

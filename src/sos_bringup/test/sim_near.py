@@ -1,44 +1,25 @@
 #!/usr/bin/env python3
 """rostest: near_recognizer's positions are right in odom after the odometry has drifted."""
 import math
-import threading
 import time
 import unittest
 
 import rospy
 import rostest
 from geometry_msgs.msg import PointStamped, Twist
-from nav_msgs.msg import Odometry
 
 from sos_msgs.msg import GroundTruthObjectArray
 from sos_msgs.srv import Recognize, RecognizeRequest
 
+from sim_drift import Drift
+
 TOL_M = 0.08  # the centroid of the visible half of a ~7 cm bottle lies ~3 cm towards the camera
-
-
-def _pose(m):
-    p = m.pose.pose
-    return p.position.x, p.position.y, 2.0 * math.atan2(p.orientation.z, p.orientation.w)
 
 
 class SimNear(unittest.TestCase):
     def setUp(self):
-        self.lock = threading.Lock()
-        self.odom, self.true = {}, {}
-        rospy.Subscriber("odom", Odometry, self.store, callback_args=self.odom, queue_size=50)
-        rospy.Subscriber("sim_ground_truth/odom", Odometry, self.store, callback_args=self.true,
-                         queue_size=50)
+        self.drift = Drift()
         self.cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
-
-    def store(self, m, into):
-        with self.lock:
-            into[m.header.stamp] = _pose(m)
-
-    def poses(self):
-        """(odom pose, true pose) of the latest stamp that has both."""
-        with self.lock:
-            t = max(set(self.odom) & set(self.true))
-            return self.odom[t], self.true[t]
 
     def recognize(self, x, y):
         req = RecognizeRequest()
@@ -48,21 +29,13 @@ class SimNear(unittest.TestCase):
         req.n_frames = 1
         return rospy.ServiceProxy("recognize", Recognize)(req).result
 
-    def odom_of(self, x, y):
-        """A world point in odom: odom <- base (odometry) * base <- world (truth)."""
-        (xo, yo, ao), (xw, yw, aw) = self.poses()
-        dx, dy = x - xw, y - yw
-        c, s = math.cos(-aw), math.sin(-aw)
-        bx, by = c * dx - s * dy, s * dx + c * dy
-        return xo + math.cos(ao) * bx - math.sin(ao) * by, yo + math.sin(ao) * bx + math.cos(ao) * by
-
     def test_position_in_odom_after_a_turn(self):
         truth = rospy.wait_for_message("sim_ground_truth/objects", GroundTruthObjectArray, 60)
         obj = next(o for o in truth.objects if o.class_name == "shampoo_bottle")
         ox, oy = obj.pose.position.x, obj.pose.position.y
         rospy.wait_for_service("recognize", timeout=60.0)
         end = time.monotonic() + 30.0
-        while not (set(self.odom) & set(self.true)) and time.monotonic() < end:
+        while self.drift.poses() is None and time.monotonic() < end:
             time.sleep(0.1)
         # at the start odom = world (ask until the node has its first cloud and tf)
         r = self.recognize(ox, oy)
@@ -82,10 +55,10 @@ class SimNear(unittest.TestCase):
         t1 = rospy.get_time()
         while rospy.get_time() - t1 < 1.5:
             time.sleep(0.05)
-        (_, _, ao), (_, _, aw) = self.poses()
+        (_, _, ao), (_, _, aw) = self.drift.poses()
         drift = math.degrees(math.atan2(math.sin(ao - aw), math.cos(ao - aw)))
         self.assertGreater(abs(drift), 2.0, "the odometry did not drift: the check means nothing")
-        ex, ey = self.odom_of(ox, oy)
+        ex, ey = self.drift.odom_from_world(ox, oy)
         r = self.recognize(ex, ey)
         self.assertTrue(r.success, r.error)
         self.assertEqual(r.header.frame_id, "odom")
