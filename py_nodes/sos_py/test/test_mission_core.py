@@ -364,3 +364,19 @@ def test_oracle_that_cannot_recognise_does_not_claim_success():
     m, res = run(ports, ["shampoo_bottle", "cookie_pack"], "oracle")
     assert res.status == "exhausted" and not res.found
     assert not any(e.phase == "explore" for e in res.events)
+
+
+def test_sparse_look_from_a_viewpoint_does_not_rule_a_query_out():
+    # a viewpoint serving two blobs saw one of them from 2 m: 171 points, "a juice box,
+    # p = 0.72"; the query keeps a (lowered) belief and is found from a later viewpoint
+    class Far(FakePorts):
+        def recognize(self, oid, xy, queries):
+            if oid == 1 and self.recognized.count(1) == 0:
+                self.recognized.append(oid)
+                return Recognition("soda_can", 0.72, {"soda_can": 0.72}, 171, 1, xy)
+            return super().recognize(oid, xy, queries)
+    objects = {1: ("shampoo_bottle", 3.0, 0.0)}
+    ports = Far(objects, {1: {"shampoo_bottle": 0.9}})
+    m, res = run(ports, ["shampoo_bottle"], "full")
+    assert res.recovered_all and ports.recognized == [1, 1]
+    assert "shampoo_bottle" not in m.ruled_out.get(1, set())

@@ -110,8 +110,8 @@ SPEC = [
           "from the current cloud (002 III step 2)", 1, 1000000),
     Param("direct_min_m", 0.7, "m, no direct look at a blob closer than this (the camera's blind "
           "zone)", 0.0, 5.0),
-    Param("direct_min_points", 450, "points a direct look needs to claim a find; fewer make the blob a "
-          "candidate to confirm from a viewpoint", 0, 1000000),
+    Param("direct_min_points", 450, "points a direct look needs to claim a find (fewer make the blob a "
+          "candidate to confirm from a viewpoint), and any look needs to rule a query out", 0, 1000000),
     Param("hint_probability", 0.2, "a direct look giving a query at least this probability makes the "
           "blob a candidate for it", 0.0, 1.0),
     Param("sweep_ep", 0.1, "EP given to objects never seen up close in the last pass, once nothing else "
