@@ -380,3 +380,18 @@ def test_sparse_look_from_a_viewpoint_does_not_rule_a_query_out():
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized == [1, 1]
     assert "shampoo_bottle" not in m.ruled_out.get(1, set())
+
+
+def test_sure_sparse_look_still_rules_a_query_out():
+    # as few points, but "a glue stick, p = 0.98": ruled out, not visited again
+    class Sure(FakePorts):
+        def recognize(self, oid, xy, queries):
+            self.recognized.append(oid)
+            if oid == 1:
+                return Recognition("soda_can", 0.98, {"soda_can": 0.98}, 171, 1, xy)
+            return Recognition(self.objects[oid][0], 0.9, {self.objects[oid][0]: 0.9}, 500, 1, xy)
+    objects = {1: ("soda_can", 3.0, 0.0), 2: ("shampoo_bottle", 5.0, 2.0)}
+    ports = Sure(objects, {1: {"shampoo_bottle": 0.95}, 2: {"shampoo_bottle": 0.5}})
+    m, res = run(ports, ["shampoo_bottle"], "full")
+    assert res.recovered_all and ports.recognized.count(1) == 1
+    assert "shampoo_bottle" in m.ruled_out[1]

@@ -230,11 +230,13 @@ class Mission:
         for q in self.remaining:
             r = float(rb.get(q, self.p.direct_failure_rb)) if isinstance(rb, dict) else float(rb)
             self.fail_factor[(obj, q)] = self.fail_factor.get((obj, q), 1.0) * max(1e-3, 1.0 - r)
-        # a sparse cloud, wherever it came from, does not rule a query out: a viewpoint serving
-        # two blobs may see one of them from 2 m, and 171 points of a tool pack read as a juice
-        # box at p = 0.72 (seed 2 trial 0 lost its tool pack that way)
+        # a sparse cloud rules a query out only when the answer is sure: a viewpoint serving two
+        # blobs may see one of them from 2 m, and 171 points of a tool pack read as a juice box
+        # at p = 0.72 (a variant lost its tool pack that way), while a glue stick read at
+        # p = 0.98 from as few points, left in, was visited three times
         sparse = rec.n_points < self.p.direct_min_points
-        if rec.label is not None and rec.probability >= self.p.accept_probability and not sparse:
+        sure = self.p.sparse_rule_out_probability if sparse else self.p.accept_probability
+        if rec.label is not None and rec.probability >= sure:
             # confidently something else: not any query still to find
             self.ruled_out.setdefault(obj, set()).update(self.remaining)
         elif how == "viewpoint" and rec.label is None and rec.n_points == 0:
