@@ -213,8 +213,18 @@ class Mission:
                  "pose": [float(v) for v in pose], "label": rec.label, "prob": float(rec.probability),
                  "n_points": int(rec.n_points), "frames": int(rec.frames), "how": how,
                  "queries": list(self.remaining), "found": False}
-        ok = (rec.label in self.remaining and rec.probability >= self.p.accept_probability)
-        if ok:
+        sparse = rec.n_points < self.p.direct_min_points
+        named = rec.label in self.remaining and rec.probability >= self.p.accept_probability
+        if named and sparse:
+            # no claim from a sparse cloud, planned viewpoint or not: 18 points 1 m from any
+            # object once read as the cookie pack at p = 0.95. The blob stays a candidate for
+            # it (the failure update below still applies, so it is not visited for ever)
+            self.near_hint[(int(obj), rec.label)] = max(self.near_hint.get((int(obj), rec.label), 0.0),
+                                                        float(rec.probability))
+            self.emit("recognize", f"object {obj} looks like {rec.label} (p={rec.probability:.2f}, only "
+                      f"{rec.n_points} points): not a claim, a candidate to confirm",
+                      object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
+        if named and not sparse:
             q = rec.label
             pos = rec.xy if rec.xy is not None else xy
             self.found.append(Found(q, int(obj), float(pos[0]), float(pos[1]), float(rec.probability),
@@ -234,15 +244,16 @@ class Mission:
         # blobs may see one of them from 2 m, and 171 points of a tool pack read as a juice box
         # at p = 0.72 (a variant lost its tool pack that way), while a glue stick read at
         # p = 0.98 from as few points, left in, was visited three times
-        sparse = rec.n_points < self.p.direct_min_points
         sure = self.p.sparse_rule_out_probability if sparse else self.p.accept_probability
-        if rec.label is not None and rec.probability >= sure:
+        if rec.label is not None and rec.label not in self.remaining and rec.probability >= sure:
             # confidently something else: not any query still to find
             self.ruled_out.setdefault(obj, set()).update(self.remaining)
         elif how == "viewpoint" and rec.label is None and rec.n_points == 0:
             # from a viewpoint planned to see it, not one return near the blob: nothing is there
             self.ruled_out.setdefault(obj, set()).update(self.queries)
         self.visits.append(visit)
+        if named:
+            return False
         what = f"{rec.label} p={rec.probability:.2f}" if rec.label else (rec.message or "nothing")
         self.emit("recognize", f"object {obj}: not a query still to find ({what})",
                   object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
