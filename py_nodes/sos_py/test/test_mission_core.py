@@ -404,7 +404,7 @@ def test_sparse_look_naming_a_query_is_no_claim_until_confirmed():
         def recognize(self, oid, xy, queries):
             rec = super().recognize(oid, xy, queries)
             if len(self.recognized) == 1:
-                rec.n_points, rec.probability = 18, 0.95
+                rec.n_points, rec.probability = 18, 0.95   # < claim_min_points
             return rec
     ports = Sparse({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
     m, res = run(ports, ["shampoo_bottle"], "full")

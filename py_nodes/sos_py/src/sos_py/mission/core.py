@@ -215,16 +215,18 @@ class Mission:
                  "queries": list(self.remaining), "found": False}
         sparse = rec.n_points < self.p.direct_min_points
         named = rec.label in self.remaining and rec.probability >= self.p.accept_probability
-        if named and sparse:
-            # no claim from a sparse cloud, planned viewpoint or not: 18 points 1 m from any
-            # object once read as the cookie pack at p = 0.95. The blob stays a candidate for
-            # it (the failure update below still applies, so it is not visited for ever)
+        few = rec.n_points < self.p.claim_min_points
+        if named and few:
+            # no claim from a handful of points: 18 points 1 m from any object once read as
+            # the cookie pack at p = 0.95. The blob stays a candidate for it (the failure update
+            # below still applies, so it is not visited for ever). A few hundred points from a
+            # planned viewpoint do make claims, most of them right
             self.near_hint[(int(obj), rec.label)] = max(self.near_hint.get((int(obj), rec.label), 0.0),
                                                         float(rec.probability))
             self.emit("recognize", f"object {obj} looks like {rec.label} (p={rec.probability:.2f}, only "
                       f"{rec.n_points} points): not a claim, a candidate to confirm",
                       object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
-        if named and not sparse:
+        if named and not few:
             q = rec.label
             pos = rec.xy if rec.xy is not None else xy
             self.found.append(Found(q, int(obj), float(pos[0]), float(pos[1]), float(rec.probability),

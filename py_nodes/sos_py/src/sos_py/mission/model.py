@@ -110,8 +110,10 @@ SPEC = [
           "from the current cloud (002 III step 2)", 1, 1000000),
     Param("direct_min_m", 0.7, "m, no direct look at a blob closer than this (the camera's blind "
           "zone)", 0.0, 5.0),
-    Param("direct_min_points", 450, "points any look (direct or from a viewpoint) needs to claim a find; "
-          "fewer make the blob a candidate to confirm", 0, 1000000),
+    Param("direct_min_points", 450, "points a direct look needs to claim a find; fewer make the blob a "
+          "candidate to confirm from a viewpoint", 0, 1000000),
+    Param("claim_min_points", 100, "points a look from a viewpoint needs to claim a find; fewer make "
+          "the blob a candidate to confirm", 0, 1000000),
     Param("sparse_rule_out_probability", 0.9, "a look with fewer than direct_min_points points rules "
           "the queries out only at this probability of another class", 0.0, 1.0),
     Param("hint_probability", 0.2, "a direct look giving a query at least this probability makes the "
@@ -162,6 +164,7 @@ class MissionParams:
     direct_min_m: float = 0.7
     direct_min_points: int = 450
     sparse_rule_out_probability: float = 0.9
+    claim_min_points: int = 100
     hint_probability: float = 0.2
     sweep_ep: float = 0.1
     ep_threshold: float = 0.2
