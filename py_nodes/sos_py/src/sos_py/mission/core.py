@@ -207,13 +207,13 @@ class Mission:
             return False
         self.recognizer_failures = 0
         self.n_recognitions += 1
-        if rec.n_points >= self.p.direct_min_points:
+        sparse = rec.n_points < self.p.direct_min_points
+        if not sparse:
             self.seen_close.add(int(obj))
         visit = {"object_id": int(obj), "xy": [float(xy[0]), float(xy[1])],
                  "pose": [float(v) for v in pose], "label": rec.label, "prob": float(rec.probability),
                  "n_points": int(rec.n_points), "frames": int(rec.frames), "how": how,
                  "queries": list(self.remaining), "found": False}
-        sparse = rec.n_points < self.p.direct_min_points
         named = rec.label in self.remaining and rec.probability >= self.p.accept_probability
         few = rec.n_points < self.p.claim_min_points
         if named and few:
@@ -221,12 +221,8 @@ class Mission:
             # the cookie pack at p = 0.95. The blob stays a candidate for it (the failure update
             # below still applies, so it is not visited for ever). A few hundred points from a
             # planned viewpoint do make claims, most of them right
-            self.near_hint[(int(obj), rec.label)] = max(self.near_hint.get((int(obj), rec.label), 0.0),
-                                                        float(rec.probability))
-            self.emit("recognize", f"object {obj} looks like {rec.label} (p={rec.probability:.2f}, only "
-                      f"{rec.n_points} points): not a claim, a candidate to confirm",
-                      object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
-        if named and not few:
+            self._hint(int(obj), rec.label, rec.probability, f"only {rec.n_points} points")
+        elif named:
             q = rec.label
             pos = rec.xy if rec.xy is not None else xy
             self.found.append(Found(q, int(obj), float(pos[0]), float(pos[1]), float(rec.probability),
@@ -260,6 +256,14 @@ class Mission:
         self.emit("recognize", f"object {obj}: not a query still to find ({what})",
                   object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
         return False
+
+    def _hint(self, obj: int, q: str, probability: float, why: str) -> None:
+        """A look that names q but is no claim: the blob becomes a candidate for q, to be
+        confirmed from a planned viewpoint."""
+        self.near_hint[(obj, q)] = max(self.near_hint.get((obj, q), 0.0), float(probability))
+        self.emit("recognize", f"object {obj} looks like {q} (p={probability:.2f}, {why}): not a claim, "
+                  f"a candidate to confirm from a viewpoint",
+                  object_id=obj, label=q, probability=float(probability), found=False)
 
     # ------------------------------------------------------------------ perception steps
     def sense(self) -> list[Blob]:
@@ -309,12 +313,9 @@ class Mission:
                     and (sparse or (self.p.strategy in FAR_GUESS and self.ep(b, q) < self.p.ep_threshold))):
                 # one sparse look, or one that contradicts the far guess, is not a claim: the
                 # blob becomes a candidate for q, to be confirmed from a planned viewpoint
-                self.near_hint[(b.id, q)] = float(rec.probability)
                 self.n_recognitions += 1
-                why = f"only {rec.n_points} points" if sparse else "against the far guess"
-                self.emit("recognize", f"object {b.id} looks like {q} (p={rec.probability:.2f}, {why}): "
-                          f"a candidate, to confirm from a viewpoint",
-                          object_id=b.id, label=q, probability=float(rec.probability), found=False)
+                self._hint(b.id, q, rec.probability,
+                           f"only {rec.n_points} points" if sparse else "against the far guess")
                 continue
             found = self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
             if self.p.strategy not in FAR_GUESS:

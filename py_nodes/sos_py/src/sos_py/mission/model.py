@@ -163,8 +163,8 @@ class MissionParams:
     ct_points: int = 400
     direct_min_m: float = 0.7
     direct_min_points: int = 450
-    sparse_rule_out_probability: float = 0.9
     claim_min_points: int = 100
+    sparse_rule_out_probability: float = 0.9
     hint_probability: float = 0.2
     sweep_ep: float = 0.1
     ep_threshold: float = 0.2
