@@ -74,6 +74,13 @@ floor:
     depth_max_m: 4.0          # m, depth returns used up to this range; 1..4.5
     depth_min_points: 5       # valid returns on a blob to use its depth; 1..100
     depth_check_sigma: 3.0    # sigmas, pinhole and depth positions must agree within; 1..10
+  depth_objects:               # small objects standing in the depth image, missed by the parallax test
+    enabled: true
+    range_m: 3.5              # m, only this near (beyond, the Kinect's noise hides small objects); 1..4.5
+    min_points: 40            # depth returns above the floor an object needs; 5..1000
+    max_extent_m: 0.3         # m, larger groups of returns are not small objects; 0.1..1
+    max_height_m: 0.3         # m, groups touching anything taller are walls or furniture; 0.1..1
+    same_m: 0.2               # m, a depth object this close to a parallax blob is that blob; 0..1
   tracker:
     gate_m: 0.35              # m, association gate (minimum); 0.1..1
     gate_fraction: 0.08       # of the distance, association gate growth with range; 0..0.2

@@ -45,6 +45,7 @@ VARIANTS = {
     "lk-grid-residual": {"residual_mode": "grid"},
     "no-appearance": {"appearance_weight": 0.0, "blobs_min_appearance": 0.0},
     "no-colour-refine": {"blobs_refine_novelty": 0.0},
+    "no-depth-objects": {"depth_objects_enabled": False},
 }
 
 

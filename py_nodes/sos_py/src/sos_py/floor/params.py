@@ -81,6 +81,13 @@ class FloorParams:
     localization_depth_max_m: float = 4.0
     localization_depth_min_points: int = 5
     localization_depth_check_sigma: float = 3.0
+    # objects found in depth (near, where the Kinect has it)
+    depth_objects_enabled: bool = True
+    depth_objects_range_m: float = 3.5
+    depth_objects_min_points: int = 40
+    depth_objects_max_extent_m: float = 0.3
+    depth_objects_max_height_m: float = 0.3
+    depth_objects_same_m: float = 0.2
     # tracker
     tracker_gate_m: float = 0.35
     tracker_gate_fraction: float = 0.08

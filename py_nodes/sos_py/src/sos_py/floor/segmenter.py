@@ -440,9 +440,32 @@ class FloorSegmenter:
         if len(kept) > p.blobs_max_count:
             res.timings["blobs_ms"] = (time.thread_time() - t) * 1e3
             return done(f"{len(kept)} blobs (> {p.blobs_max_count}): the residual is noise, not objects")
+        # after the count: too many parallax blobs says the homography is off, not the depth
+        if (p.depth_objects_enabled and T_base_optical is not None and depth2 is not None
+                and depth2.shape[:2] == (h_full, w_full)):
+            kept += self._depth_objects(kept, depth2, cam, T_base_optical, T_world_base2)
         res.objects = kept
         res.timings["blobs_ms"] = (time.thread_time() - t) * 1e3
         return done("")
+
+    def _depth_objects(self, kept, depth2, cam, T_base_optical, T_world_base2):
+        """Small objects standing in the depth image that the parallax test did not find."""
+        from .depth_objects import depth_objects
+        p = self.p
+        have = [b.ground_xy for b in kept if b.ground_xy is not None]
+        out = []
+        for d in depth_objects(depth2, cam, T_base_optical, p.depth_objects_range_m,
+                               min_points=p.depth_objects_min_points,
+                               max_extent_m=p.depth_objects_max_extent_m,
+                               max_height_m=p.depth_objects_max_height_m):
+            if any(np.hypot(*(d.ground_xy - g)) < p.depth_objects_same_m for g in have):
+                continue
+            if T_world_base2 is not None:
+                R2 = T_world_base2[:2, :2]
+                d.world_xy = R2 @ d.ground_xy + T_world_base2[:2, 3]
+                d.world_cov = R2 @ d.ground_cov @ R2.T
+            out.append(d)
+        return out
 
     def _reject(self, b: FloorDetection, lab_full, z_app, z_par, hz_full, cam, T_base_optical) -> str:
         """Why a blob is not a small object on the floor ('' when it is one); localises it."""
