@@ -23,6 +23,7 @@ mission:
   structure_min_m: 0.6      # m, occupied run this long is a wall/furniture: blobs on it are no candidates
   structure_margin_m: 0.1   # m, how close to structure a blob lies on it
   frontier_min_cells: 20    # cells, shorter frontiers (depth shadows of small objects) are not explored
+  coverage_range_m: 4.0     # m, floor counts as searched once seen from this near (0 = map frontiers only)
   look_around: true         # six headings at the start, a short drive along each: far detection all around
   look_around_step_m: 0.15  # m, drive per heading (the floor segmenter needs parallax)
   max_recognizer_failures: 3 # recognizer errors in a row (no model, no cloud) that end the mission

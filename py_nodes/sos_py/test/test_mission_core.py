@@ -28,18 +28,26 @@ class FakePorts:
         self.recognized = []
         self.n_points = n_points
         self.on_navigate = None
+        self.visible_within = None                 # m: objects appear once a pose came this near
         self._grid = Grid(np.zeros((160, 200), np.int8), 0.05, -1.0, -4.0)
+
+    def _seen(self, x, y):
+        r = self.visible_within
+        return r is None or any(math.hypot(x - p[0], y - p[1]) <= r for p in [self.pose] + self.goals)
 
     def blobs(self):
         return [Blob(i, x, y, 0.05, self.n_points, math.hypot(x - self.pose[0], y - self.pose[1]), 5,
                      dict(self.eps.get(i, {})), {q: 0.0 for q in self.eps.get(i, {})})
-                for i, (c, x, y) in self.objects.items()]
+                for i, (c, x, y) in self.objects.items() if self._seen(x, y)]
 
     def grid(self):
         return self._grid
 
     def robot_pose(self):
         return self.pose
+
+    def views(self):
+        return list(self.goals)
 
     def distance_travelled(self):
         return self.travelled
@@ -356,6 +364,23 @@ def test_fallback_threshold_finds_a_look_alike_the_far_guess_got_wrong():
                    fallback_ep_threshold=0.0, sweep_ep=0.1)
     assert res3.recovered_all
     assert any("last pass" in e.message for e in res3.events)
+
+
+def test_mapped_floor_seen_only_from_far_is_searched_before_giving_up():
+    # the map is all known (no frontier), but the cookie pack 8 m away shows up as a blob only
+    # from within 3 m: plain frontier exploration ends the search, coverage exploration finds it
+    objects = {1: ("cup", 1.0, 0.5), 2: ("cookie_pack", 7.5, 3.0)}
+    eps = {1: {"cookie_pack": 0.01}, 2: {"cookie_pack": 0.9}}
+    ports = FakePorts(objects, eps)
+    ports.visible_within = 3.0
+    m, res = run(ports, ["cookie_pack"], "full", coverage_range_m=4.0)
+    assert res.recovered_all
+    assert any("not yet seen from within 4 m" in e.message for e in res.events)
+    assert any("of the free floor searched" in e.message for e in res.events)
+    ports2 = FakePorts(objects, eps)
+    ports2.visible_within = 3.0
+    m2, res2 = run(ports2, ["cookie_pack"], "full", coverage_range_m=0.0)
+    assert not res2.recovered_all and res2.status == "exhausted"
 
 
 def test_oracle_that_cannot_recognise_does_not_claim_success():

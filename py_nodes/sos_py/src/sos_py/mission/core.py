@@ -90,6 +90,9 @@ class Mission:
         self.relaxed = False        # nothing left at the EP threshold: the fallback threshold
         self._plan = None
         self._explorer = None
+        self.covering = False       # map explored: frontiers of the floor not searched near
+        self._coverage = None       # floor the camera saw from near enough (nav.coverage)
+        self._views_seen = 0
         self._structure_seen: set[int] = set()
         self.near_hint: dict[tuple[int, str], float] = {}   # direct looks disagreeing with far
         self.seen_close: set[int] = set()   # objects recognised from a clear cloud at least once
@@ -489,17 +492,28 @@ class Mission:
         if self._explorer is None:
             self._explorer = Explorer()
         self._explorer.mark_visited(pose[0], pose[1])
+        grid, covered = self.ports.grid(), ""
+        if self.covering and grid is not None:
+            # the map is free as far as depth reaches; a search has covered only what it saw near
+            from sos_py.nav.coverage import CoverageParams, SearchCoverage
+            if self._coverage is None:
+                self._coverage = SearchCoverage(CoverageParams(range_m=self.p.coverage_range_m))
+            views = self.ports.views()
+            self._coverage.add_views(grid, views[self._views_seen:])
+            self._views_seen = len(views)
+            covered = f" ({self._coverage.fraction(grid):.0%} of the free floor searched)"
+            grid = self._coverage.masked(grid)
         goal = None
         # the depth shadows behind small objects are frontiers too; a search skips them until
         # nothing longer is left (then they may hide an object after all)
         for n in (self.p.frontier_min_cells, min(8, self.p.frontier_min_cells)):
             self._explorer.params.min_size = n
-            goal, _ = self._explorer.next_goal(self.ports.grid(), pose)
+            goal, _ = self._explorer.next_goal(grid, pose)
             if goal is not None:
                 break
         if goal is None:
             return False
-        self.emit("explore", f"closest frontier: view pose ({goal.x:.2f}, {goal.y:.2f})",
+        self.emit("explore", f"closest frontier: view pose ({goal.x:.2f}, {goal.y:.2f}){covered}",
                   goal=[goal.x, goal.y, goal.yaw])
         self.ports.navigate_to((goal.x, goal.y, goal.yaw), self._stop)
         return True   # the explorer blacklists the frontier: the next call picks another
@@ -795,6 +809,13 @@ class Mission:
                         self._plan = None
                         self.emit("guess", f"nothing left at EP >= {self.p.ep_threshold:g}: looking at "
                                   f"blobs with EP >= {self.p.fallback_ep_threshold:g}")
+                        continue
+                    if not self.covering and self.p.coverage_range_m > 0:
+                        # the map is explored, but its far floor was seen from too far for a
+                        # small object: explore what the search has not covered
+                        self.covering = True
+                        self.emit("explore", f"map explored: searching the floor not yet seen from "
+                                  f"within {self.p.coverage_range_m:g} m")
                         continue
                     if not self.sweep and self.p.strategy in FAR_GUESS and self.p.sweep_ep > 0:
                         # budget left and nothing to do: every blob never seen up close gets a

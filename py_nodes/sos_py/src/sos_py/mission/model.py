@@ -140,6 +140,8 @@ SPEC = [
     Param("structure_margin_m", 0.1, "m, how close to structure a blob counts as lying on it", 0.0, 1.0),
     Param("frontier_min_cells", 20, "cells, frontiers shorter than this are not explored (depth "
           "shadows of small objects)", 1, 10000),
+    Param("coverage_range_m", 4.0, "m, exploration counts floor as searched once the camera saw it "
+          "from this near (0 = plain frontiers of the map)", 0.0, 6.0),
     Param("look_around", True, "look around at the start (six headings), to detect from far all around"),
     Param("look_around_step_m", 0.15, "m, drive along each heading of the look-around (parallax)", 0.05, 1.0),
     Param("max_recognizer_failures", 3, "recognizer errors in a row (no model, no cloud) that end "
@@ -179,6 +181,7 @@ class MissionParams:
     structure_min_m: float = 0.6
     structure_margin_m: float = 0.1
     frontier_min_cells: int = 20
+    coverage_range_m: float = 4.0
     look_around: bool = True
     look_around_step_m: float = 0.15
     max_recognizer_failures: int = 3
@@ -230,6 +233,7 @@ class Ports(Protocol):
     def blobs(self) -> list[Blob]: ...
     def grid(self): ...                                  # sos_py.nav.grid.Grid
     def robot_pose(self) -> tuple[float, float, float]: ...
+    def views(self) -> list: ...                         # poses the camera looked from so far
     def distance_travelled(self) -> float: ...
     def time(self) -> float: ...
     def navigate_to(self, pose, stop: Callable[[], bool]) -> NavOutcome: ...

@@ -297,6 +297,7 @@ class SimPorts:
                     self.interim.append(f"near recognition: none ({e})")
         self.travelled = 0.0
         self.path = [tuple(world.odom_pose())]
+        self._views = []
         self._last_detect = None
         self._last_map = None
         self._last_record = -1e9
@@ -310,6 +311,9 @@ class SimPorts:
     # --------------------------------------------------------------- state
     def robot_pose(self):
         return tuple(float(v) for v in self.w.odom_pose())
+
+    def views(self):
+        return list(self._views)
 
     def distance_travelled(self) -> float:
         return self.travelled
@@ -360,6 +364,7 @@ class SimPorts:
                                                          pose[1] - self._last_map[1]) >= self.cfg.map_every_m \
                 or abs(wrap_angle(pose[2] - self._last_map[2])) >= self.cfg.detect_every_rad:
             f = self.w.render()
+            self._views.append(tuple(float(v) for v in pose))
             self.mapper.insert(f.cloud(), self.T_map_optical())
             self.mapper.mark_free_disc(pose[0], pose[1], 0.2)
             self._last_map = pose
