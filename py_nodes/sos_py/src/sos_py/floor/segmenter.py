@@ -16,6 +16,7 @@ import numpy as np
 from sos_py.common.camera import PinholeCamera
 
 from . import motion, mrf, objects
+from .depth_objects import depth_objects
 from .objects import FloorDetection
 from .params import FloorParams
 from .superpixels import adjacency, superpixels
@@ -123,6 +124,14 @@ def appearance_novelty(mean_lab: np.ndarray, row: np.ndarray, floorish: np.ndarr
     mr = np.stack([np.interp(model_rows, centres, meds[:, k]) for k in range(3)], 1)
     sr = np.stack([np.interp(model_rows, centres, spreads[:, k]) for k in range(3)], 1)
     return z, (mr, sr)
+
+
+def _to_world(det: FloorDetection, T_world_base: np.ndarray | None) -> None:
+    """The detection's ground position and covariance in the world (odom) frame, when known."""
+    if T_world_base is not None and det.ground_xy is not None:
+        R = T_world_base[:2, :2]
+        det.world_xy = R @ det.ground_xy + T_world_base[:2, 3]
+        det.world_cov = R @ det.ground_cov @ R.T
 
 
 class FloorSegmenter:
@@ -432,10 +441,7 @@ class FloorSegmenter:
                         b.extra["rejected"] = "flat in depth"     # floor texture, shadow or stain
                         res.rejected.append(b)
                         continue
-                if T_world_base2 is not None and b.ground_xy is not None:
-                    R2 = T_world_base2[:2, :2]
-                    b.world_xy = R2 @ b.ground_xy + T_world_base2[:2, 3]
-                    b.world_cov = R2 @ b.ground_cov @ R2.T
+                _to_world(b, T_world_base2)
             kept.append(b)
         if len(kept) > p.blobs_max_count:
             res.timings["blobs_ms"] = (time.thread_time() - t) * 1e3
@@ -450,7 +456,6 @@ class FloorSegmenter:
 
     def _depth_objects(self, kept, depth2, cam, T_base_optical, T_world_base2):
         """Small objects standing in the depth image that the parallax test did not find."""
-        from .depth_objects import depth_objects
         p = self.p
         have = [b.ground_xy for b in kept if b.ground_xy is not None]
         out = []
@@ -460,10 +465,7 @@ class FloorSegmenter:
                                max_height_m=p.depth_objects_max_height_m):
             if any(np.hypot(*(d.ground_xy - g)) < p.depth_objects_same_m for g in have):
                 continue
-            if T_world_base2 is not None:
-                R2 = T_world_base2[:2, :2]
-                d.world_xy = R2 @ d.ground_xy + T_world_base2[:2, 3]
-                d.world_cov = R2 @ d.ground_cov @ R2.T
+            _to_world(d, T_world_base2)
             out.append(d)
         return out
 

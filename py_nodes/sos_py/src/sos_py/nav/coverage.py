@@ -34,12 +34,7 @@ class SearchCoverage:
         self.p = params or CoverageParams()
         self._cells: set[tuple[int, int]] = set()   # (ix, iy) = floor(world / resolution)
         self._res: float | None = None
-        self._n_views = 0
         self._last = None
-
-    @property
-    def n_views(self) -> int:
-        return self._n_views
 
     def add_views(self, grid: Grid, poses) -> int:
         """Marks what the camera saw from each (x, y, yaw); returns how many views counted."""
@@ -61,7 +56,6 @@ class SearchCoverage:
             self._last = (x, y, yaw)
             self._add_view(grid, x, y, yaw)
             n += 1
-        self._n_views += n
         return n
 
     def _add_view(self, grid: Grid, x: float, y: float, yaw: float) -> None:
