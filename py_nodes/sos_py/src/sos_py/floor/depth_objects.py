@@ -17,6 +17,13 @@ from sos_py.common.camera import PinholeCamera
 from .objects import FloorDetection
 
 
+def _above_floor(pb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(range on the ground, whether the point stands above the floor by 8 mm + 2 sigma of the
+    Kinect's depth noise) for base-frame points."""
+    r = np.hypot(pb[:, 0], pb[:, 1])
+    return r, pb[:, 2] > 0.008 + 0.0024 * r ** 2
+
+
 def depth_objects(depth: np.ndarray, cam: PinholeCamera, T_base_optical: np.ndarray,
                   max_range_m: float = 3.5, cell_m: float = 0.03, min_points: int = 40,
                   max_extent_m: float = 0.3, max_height_m: float = 0.3,
@@ -27,26 +34,32 @@ def depth_objects(depth: np.ndarray, cam: PinholeCamera, T_base_optical: np.ndar
     subsamples the image for the grid (the masks are at full resolution)."""
     h, w = depth.shape[:2]
     if (w, h) != (cam.width, cam.height):
-        f = w / cam.width
-        cam = PinholeCamera(w, h, cam.fx * f, cam.fy * f, (cam.cx + .5) * f - .5, (cam.cy + .5) * f - .5)
+        cam = cam.scaled(w / cam.width)
+    # ground grid around the camera: x forward, y left
+    n = int(np.ceil(2 * max_range_m / cell_m)) + 3
+
+    def base_points(us, vs):
+        """Base-frame points of the pixels with a return, and which pixels those are."""
+        z = depth[vs, us].astype(float)
+        ok = np.isfinite(z) & (z > 0.3)
+        pts = cam.rays(np.stack([us[ok], vs[ok]], 1).astype(float)) * z[ok][:, None]
+        return pts @ T_base_optical[:3, :3].T + T_base_optical[:3, 3], ok
+
+    def cell(pb):
+        return (np.clip(((pb[:, 0] + max_range_m) / cell_m).astype(int) + 1, 0, n - 1),
+                np.clip(((pb[:, 1] + max_range_m) / cell_m).astype(int) + 1, 0, n - 1))
+
     vs, us = np.mgrid[0:h:stride, 0:w:stride]
-    z = depth[vs, us].astype(float)
-    ok = np.isfinite(z) & (z > 0.3)
+    pb, ok = base_points(us.ravel(), vs.ravel())
     if not ok.any():
         return []
-    us, vs, z = us[ok], vs[ok], z[ok]
-    pts = cam.rays(np.stack([us, vs], 1).astype(float)) * z[:, None]
-    pb = pts @ T_base_optical[:3, :3].T + T_base_optical[:3, 3]
-    rng = np.hypot(pb[:, 0], pb[:, 1])
-    near = rng <= max_range_m
-    up = near & (pb[:, 2] > 0.008 + 0.0024 * rng ** 2)
+    us, vs = us.ravel()[ok], vs.ravel()[ok]
+    rng, up = _above_floor(pb)
+    up &= rng <= max_range_m
     if not up.any():
         return []
     tall = up & (pb[:, 2] > max_height_m)
-    # ground grid around the camera: x forward, y left
-    n = int(np.ceil(2 * max_range_m / cell_m)) + 3
-    ix = np.clip(((pb[:, 0] + max_range_m) / cell_m).astype(int) + 1, 0, n - 1)
-    iy = np.clip(((pb[:, 1] + max_range_m) / cell_m).astype(int) + 1, 0, n - 1)
+    ix, iy = cell(pb)
     occ = np.zeros((n, n), np.uint8)
     occ[ix[up], iy[up]] = 1
     high = np.zeros((n, n), np.uint8)
@@ -71,20 +84,15 @@ def depth_objects(depth: np.ndarray, cam: PinholeCamera, T_base_optical: np.ndar
         if ext > max_extent_m:
             continue
         # mask at full resolution: every pixel whose return falls in this group's cells
-        cells = lab == c
         x0, x1 = int(us[sel].min()), int(min(w, us[sel].max() + stride))
         y0, y1 = int(vs[sel].min()), int(min(h, vs[sel].max() + stride))
-        zz = depth[y0:y1, x0:x1].astype(float)
         yy, xx = np.mgrid[y0:y1, x0:x1]
-        good = np.isfinite(zz) & (zz > 0.3)
-        q = cam.rays(np.stack([xx[good], yy[good]], 1).astype(float)) * zz[good][:, None]
-        qb = q @ T_base_optical[:3, :3].T + T_base_optical[:3, 3]
-        qr = np.hypot(qb[:, 0], qb[:, 1])
-        qi = np.clip(((qb[:, 0] + max_range_m) / cell_m).astype(int) + 1, 0, n - 1)
-        qj = np.clip(((qb[:, 1] + max_range_m) / cell_m).astype(int) + 1, 0, n - 1)
-        inside = cells[qi, qj] & (qb[:, 2] > 0.008 + 0.0024 * qr ** 2)
-        mask = np.zeros(zz.shape, bool)
-        mask[good] = inside
+        qb, good = base_points(xx.ravel(), yy.ravel())
+        qi, qj = cell(qb)
+        inside = (lab[qi, qj] == c) & _above_floor(qb)[1]
+        mask = np.zeros((y1 - y0) * (x1 - x0), bool)
+        mask[np.flatnonzero(good)[inside]] = True
+        mask = mask.reshape(y1 - y0, x1 - x0)
         if mask.sum() < min_points:
             continue
         pin = qb[inside]
