@@ -165,6 +165,25 @@ def test_failure_lowers_belief_and_single_look_strategies_give_up():
     assert m.ep(b, "shampoo_bottle") == 0.0
 
 
+@pytest.mark.parametrize("strategy", ["greedy", "gmm", "gmm_vop"])
+def test_single_look_strategies_try_another_viewpoint_when_one_is_unreachable(strategy):
+    objects = {1: ("shampoo_bottle", 3.0, 0.0)}
+    ports = FakePorts(objects, {1: {"shampoo_bottle": 0.9}})
+    refused = []
+    nav = ports.navigate_to
+
+    def navigate_to(pose, stop):
+        if not refused and math.hypot(pose[0] - 3.0, pose[1]) < 2.5:
+            refused.append(tuple(pose))          # the first viewpoint of the object: blocked
+            return NavOutcome(False, "goal too close to an obstacle")
+        return nav(pose, stop)
+    ports.navigate_to = navigate_to
+    m, res = run(ports, ["shampoo_bottle"], strategy, budget_m=30.0, look_around=False)
+    assert refused and res.recovered_all, res.message     # not reached is not looked at
+    assert ports.recognized == [1]
+    assert all(math.hypot(g[0] - refused[0][0], g[1] - refused[0][1]) > 0.2 for g in ports.goals)
+
+
 def test_direct_recognition_when_cloud_is_clear():
     objects = {1: ("shampoo_bottle", 1.2, 0.0)}
     ports = FakePorts(objects, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
@@ -436,3 +455,4 @@ def test_sparse_look_naming_a_query_is_no_claim_until_confirmed():
     assert res.recovered_all and ports.recognized == [1, 1]
     assert any("only 18 points): not a claim" in e.message for e in res.events)
     assert "shampoo_bottle" not in m.ruled_out.get(1, set())
+

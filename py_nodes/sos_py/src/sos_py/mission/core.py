@@ -796,6 +796,10 @@ class Mission:
                     visit = self.next_simple(cands)
                     if visit is not None:
                         self.execute(visit, by_id)
+                        if tuple(visit.pose[:2]) in self.failed_goals:
+                            # not reached, so not looked at: another viewpoint next time (the
+                            # failed goal is blocked); ruling it out lost EP-1.0 queries
+                            continue
                         for o in visit.object_ids:
                             self.checked.add(o)
                             if s != "greedy":
