@@ -456,3 +456,18 @@ def test_sparse_look_naming_a_query_is_no_claim_until_confirmed():
     assert any("only 18 points): not a claim" in e.message for e in res.events)
     assert "shampoo_bottle" not in m.ruled_out.get(1, set())
 
+
+def test_direct_look_with_fewer_than_ct_points_does_not_rule_a_query_out():
+    # the blob's detection had C_s >= C_t, but from where the robot stopped the cloud had 160
+    # points, "a shampoo bottle, p = 0.93": the cookie pack keeps a (lowered) belief and is
+    # found from a viewpoint, even by a strategy that looks only once
+    class Short(FakePorts):
+        def recognize(self, oid, xy, queries):
+            if not self.recognized:
+                self.recognized.append(oid)
+                return Recognition("shampoo_bottle", 0.93, {"shampoo_bottle": 0.93}, 160, 1, xy)
+            return super().recognize(oid, xy, queries)
+    ports = Short({1: ("cookie_pack", 3.0, 0.0)}, {1: {"cookie_pack": 0.9}}, n_points=2000)
+    m, res = run(ports, ["cookie_pack"], "gmm_vop", budget_m=30.0)
+    assert ports.recognized == [1, 1] and res.recovered_all, res.message
+    assert [v["how"] for v in res.visits] == ["direct", "viewpoint"]

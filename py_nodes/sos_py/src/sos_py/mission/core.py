@@ -246,6 +246,11 @@ class Mission:
         # at p = 0.72 (a variant lost its tool pack that way), while a glue stick read at
         # p = 0.98 from as few points, left in, was visited three times
         sure = self.p.sparse_rule_out_probability if sparse else self.p.accept_probability
+        if how == "direct" and rec.n_points < self.p.ct_points:
+            # the direct branch is for C_s >= C_t; from where the robot stopped the cloud had
+            # fewer (160 points of a cookie pack read as a shampoo bottle at p = 0.93 lost it
+            # for good): the failure update below still applies, a rule-out does not
+            sure = math.inf
         if rec.label is not None and rec.label not in self.remaining and rec.probability >= sure:
             # confidently something else: not any query still to find
             self.ruled_out.setdefault(obj, set()).update(self.remaining)
