@@ -8,6 +8,7 @@ mission:
   direct_min_m: 0.7         # m, no direct look closer than this (camera blind zone)
   direct_min_points: 450    # points a direct look needs to claim; fewer: a candidate to confirm
   claim_min_points: 100     # points a look from a viewpoint needs to claim; fewer: a candidate
+  sparse_claim_probability: 0.95 # a look with fewer points claims only this sure; below: a candidate
   sparse_rule_out_probability: 0.9 # a look with fewer points rules the queries out only this sure
   hint_probability: 0.2     # a direct look giving a query this much makes the blob a candidate for it
   sweep_ep: 0.1             # last pass: EP of objects never seen up close, once nothing is left (0: none)

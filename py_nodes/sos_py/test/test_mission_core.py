@@ -441,19 +441,33 @@ def test_sure_sparse_look_still_rules_a_query_out():
     assert "shampoo_bottle" in m.ruled_out[1]
 
 
-def test_sparse_look_naming_a_query_is_no_claim_until_confirmed():
-    # 18 points read as the query at p = 0.95 (a phantom 1 m from anything once did): no
-    # claim, the blob stays a candidate, and a look with a full cloud makes the claim
+@pytest.mark.parametrize("n_points, probability, why", [
+    (18, 0.97, "only 18 points)"),                 # < claim_min_points: a phantom once did
+    (238, 0.90, "only 238 points at p < 0.95)"),   # a soda can seen from a joint viewpoint
+])
+def test_sparse_look_naming_a_query_is_no_claim_until_confirmed(n_points, probability, why):
+    # no claim: the blob stays a candidate, and a look with a full cloud makes the claim
     class Sparse(FakePorts):
         def recognize(self, oid, xy, queries):
             rec = super().recognize(oid, xy, queries)
             if len(self.recognized) == 1:
-                rec.n_points, rec.probability = 18, 0.95   # < claim_min_points
+                rec.n_points, rec.probability = n_points, probability
             return rec
     ports = Sparse({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized == [1, 1]
-    assert any("only 18 points): not a claim" in e.message for e in res.events)
+    assert any(why + ": not a claim" in e.message for e in res.events)
+
+
+def test_sure_sparse_look_claims():
+    class Sure(FakePorts):
+        def recognize(self, oid, xy, queries):
+            rec = super().recognize(oid, xy, queries)
+            rec.n_points, rec.probability = 238, 0.97
+            return rec
+    ports = Sure({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
+    m, res = run(ports, ["shampoo_bottle"], "full")
+    assert res.recovered_all and ports.recognized == [1]
     assert "shampoo_bottle" not in m.ruled_out.get(1, set())
 
 

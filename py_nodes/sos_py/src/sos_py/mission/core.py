@@ -219,12 +219,16 @@ class Mission:
                  "queries": list(self.remaining), "found": False}
         named = rec.label in self.remaining and rec.probability >= self.p.accept_probability
         few = rec.n_points < self.p.claim_min_points
-        if named and few:
+        unsure = sparse and rec.probability < self.p.sparse_claim_probability
+        if named and (few or unsure):
             # no claim from a handful of points: 18 points 1 m from any object once read as
-            # the cookie pack at p = 0.95. The blob stays a candidate for it (the failure update
-            # below still applies, so it is not visited for ever). A few hundred points from a
-            # planned viewpoint do make claims, most of them right
-            self._hint(int(obj), rec.label, rec.probability, f"only {rec.n_points} points")
+            # the cookie pack at p = 0.95; nor from a few hundred unless sure: a joint viewpoint
+            # sees its second object from 2.5-3 m, and 192 and 238 points of a soda can read as
+            # the shampoo bottle at p = 0.88 and 0.90 were false claims. The blob stays a
+            # candidate for it (the failure update below still applies, so it is not visited
+            # for ever)
+            self._hint(int(obj), rec.label, rec.probability, f"only {rec.n_points} points"
+                       + ("" if few else f" at p < {self.p.sparse_claim_probability:g}"))
         elif named:
             q = rec.label
             pos = rec.xy if rec.xy is not None else xy

@@ -114,6 +114,8 @@ SPEC = [
           "candidate to confirm from a viewpoint", 0, 1000000),
     Param("claim_min_points", 100, "points a look from a viewpoint needs to claim a find; fewer make "
           "the blob a candidate to confirm", 0, 1000000),
+    Param("sparse_claim_probability", 0.95, "a look from a viewpoint with fewer than direct_min_points "
+          "points claims a find only at this probability; below, the blob is a candidate to confirm", 0.0, 1.0),
     Param("sparse_rule_out_probability", 0.9, "a look with fewer than direct_min_points points rules "
           "the queries out only at this probability of another class", 0.0, 1.0),
     Param("hint_probability", 0.2, "a direct look giving a query at least this probability makes the "
@@ -166,6 +168,7 @@ class MissionParams:
     direct_min_m: float = 0.7
     direct_min_points: int = 450
     claim_min_points: int = 100
+    sparse_claim_probability: float = 0.95
     sparse_rule_out_probability: float = 0.9
     hint_probability: float = 0.2
     sweep_ep: float = 0.1
