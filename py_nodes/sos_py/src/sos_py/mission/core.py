@@ -375,6 +375,10 @@ class Mission:
     def _blocked_goal(self, x, y) -> bool:
         return any(math.hypot(x - a, y - b) < 0.25 for a, b in self.failed_goals)
 
+    def _unreached(self, visit_pose) -> bool:
+        """The navigator refused or failed this visit's goal (``execute`` recorded it)."""
+        return (float(visit_pose[0]), float(visit_pose[1])) in self.failed_goals
+
     def simple_viewpoint(self, b: Blob, angle: float | None) -> tuple | None:
         """A pose ``view_distance`` from the blob, facing it, on a free cell; ``angle`` is the
         map-frame direction blob -> robot to try first (None: from where the robot is)."""
@@ -645,7 +649,7 @@ class Mission:
                   f"(P_s={vp.success_probability:.2f})", viewpoint=int(v))
         res = self.execute(self.visit_from_vop(vp, self.p.frames, approach=True), blobs_by_id)
         if not res and not any(o in self.found_objects for o in vp.object_ids):
-            if (vp.pose[0], vp.pose[1]) in self.failed_goals:
+            if self._unreached(vp.pose):
                 self._plan = None         # unreachable: plan again without it
                 return True
         if any(set(self.remaining) <= self.ruled_out.get(o, set()) for o in vp.object_ids
@@ -805,7 +809,7 @@ class Mission:
                     visit = self.next_simple(cands)
                     if visit is not None:
                         self.execute(visit, by_id)
-                        if tuple(visit.pose[:2]) in self.failed_goals:
+                        if self._unreached(visit.pose):
                             # not reached, so not looked at: another viewpoint next time (the
                             # failed goal is blocked); ruling it out lost EP-1.0 queries
                             continue
