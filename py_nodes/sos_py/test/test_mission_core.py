@@ -442,7 +442,7 @@ def test_sure_sparse_look_still_rules_a_query_out():
 
 
 @pytest.mark.parametrize("n_points, probability, why", [
-    (18, 0.97, "only 18 points)"),                 # < claim_min_points: a phantom once did
+    (18, 0.95, "only 18 points)"),                 # < claim_min_points: a phantom once did
     (238, 0.90, "only 238 points at p < 0.95)"),   # a soda can seen from a joint viewpoint
 ])
 def test_sparse_look_naming_a_query_is_no_claim_until_confirmed(n_points, probability, why):
@@ -457,6 +457,7 @@ def test_sparse_look_naming_a_query_is_no_claim_until_confirmed(n_points, probab
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized == [1, 1]
     assert any(why + ": not a claim" in e.message for e in res.events)
+    assert "shampoo_bottle" not in m.ruled_out.get(1, set())
 
 
 def test_sure_sparse_look_claims():
@@ -468,7 +469,7 @@ def test_sure_sparse_look_claims():
     ports = Sure({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized == [1]
-    assert "shampoo_bottle" not in m.ruled_out.get(1, set())
+    assert [(f.query, f.object_id) for f in res.found] == [("shampoo_bottle", 1)]
 
 
 def test_direct_look_with_fewer_than_ct_points_does_not_rule_a_query_out():
