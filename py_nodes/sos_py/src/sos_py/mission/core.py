@@ -537,12 +537,14 @@ class Mission:
         x, y, yaw = self.ports.robot_pose()
         self.emit("explore", "looking around from the start")
         # six headings (the camera sees 57 degrees), a short drive along each: the floor
-        # segmenter needs a little translation for parallax; the hexagon ends at the start
+        # segmenter needs a little translation for parallax; the hexagon ends at the start.
+        # It begins with the start heading, the one facing into the room: a leg reaches its
+        # heading only at its end, so the last heading gets no baseline before the first plan
         s = self.p.look_around_step_m
         for k in range(6):
             if self._stop():
                 return
-            h = yaw + (k + 1) * math.pi / 3.0
+            h = yaw + k * math.pi / 3.0
             x, y = x + s * math.cos(h), y + s * math.sin(h)
             self.ports.navigate_to((x, y, h), self._stop)
 
