@@ -55,6 +55,20 @@ def test_path_goes_around_wall_and_keeps_clear():
     np.testing.assert_allclose(p.path[-1], [7.0, 1.0])
 
 
+def test_goal_just_inside_the_lethal_zone_moves_beside_it():
+    g = room(wall_x=4.0)
+    lethal = PlanParams().lethal_radius
+    wall = obstacle_distance(g)
+    goal = (3.86, 1.0)                       # 0.15 m from the wall: inside the lethal zone
+    assert wall[g.to_cell(*goal)] <= lethal
+    p = plan_path(g, (1.0, 1.0), goal)
+    assert p.ok, p.message
+    end = p.path[-1]
+    assert 0 < math.hypot(end[0] - goal[0], end[1] - goal[1]) <= PlanParams().goal_shift + 1e-9
+    assert wall[g.to_cell(*end)] > lethal and "moved" in p.message
+    assert plan_path(g, (1.0, 1.0), goal, PlanParams(goal_shift=0.0)).status == NavStatus.GOAL_IN_OBSTACLE
+
+
 def test_failure_codes():
     g = room(wall_x=4.0)
     assert plan_path(g, (1, 1), (4.03, 1.0)).status == NavStatus.GOAL_IN_OBSTACLE

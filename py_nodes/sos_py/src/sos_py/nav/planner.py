@@ -37,6 +37,8 @@ class PlanParams:
     inflation_radius: float = 0.55   # m, paths pay extra cost closer than this to obstacles
     unknown_cost: float = 2.0        # cost factor of unknown cells (1 = as free)
     clearance_weight: float = 4.0    # extra cost at the edge of the lethal zone
+    goal_shift: float = 0.1         # m, a goal just inside the lethal zone moves to the nearest
+                                     # traversable cell this close (move_base's default_tolerance)
 
     @property
     def lethal_radius(self) -> float:
@@ -94,6 +96,15 @@ def plan_path(grid: Grid, start, goal, params: PlanParams = PlanParams(),
                     message=f"robot ({start[0]:.2f}, {start[1]:.2f}) is outside the map")
     if dist is None:
         dist = obstacle_distance(grid)
+    moved = 0.0
+    if grid.data[g_rc] == OCCUPIED or dist[g_rc] <= params.lethal_radius:
+        # an obstacle mapped after the goal was chosen (a small object's footprint grows as
+        # frames come in) often leaves it a few cm inside the lethal zone: go just beside it
+        alt = _clear_cell_near(grid, dist, g_rc, params)
+        if alt is not None:
+            moved = float(np.hypot(*(np.subtract(alt, g_rc)))) * grid.resolution
+            g_rc = alt
+            goal = tuple(grid.to_world([alt])[0])
     if grid.data[g_rc] == OCCUPIED or dist[g_rc] <= params.lethal_radius:
         return Plan(NavStatus.GOAL_IN_OBSTACLE,
                     message=f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is {dist[g_rc]:.2f} m from an "
@@ -115,7 +126,25 @@ def plan_path(grid: Grid, start, goal, params: PlanParams = PlanParams(),
     pts = grid.to_world(cells)
     pts[0] = start
     pts[-1] = goal
-    return Plan(NavStatus.SUCCEEDED, pts, polyline_length(pts), "ok")
+    return Plan(NavStatus.SUCCEEDED, pts, polyline_length(pts),
+                f"ok (goal moved {moved:.2f} m out of the lethal zone)" if moved else "ok")
+
+
+def _clear_cell_near(grid: Grid, dist: np.ndarray, g_rc, params: PlanParams):
+    """The traversable cell nearest to ``g_rc`` within ``params.goal_shift``, or None."""
+    k = int(params.goal_shift / grid.resolution)
+    if k < 1:
+        return None
+    r0, c0 = g_rc
+    rows = slice(max(0, r0 - k), min(grid.shape[0], r0 + k + 1))
+    cols = slice(max(0, c0 - k), min(grid.shape[1], c0 + k + 1))
+    rr, cc = np.mgrid[rows, cols]
+    d = np.hypot(rr - r0, cc - c0)
+    ok = (d <= k + 1e-9) & (dist[rows, cols] > params.lethal_radius) & (grid.data[rows, cols] != OCCUPIED)
+    if not ok.any():
+        return None
+    i = np.argmin(np.where(ok, d, np.inf))
+    return int(rr.flat[i]), int(cc.flat[i])
 
 
 def distance_field(grid: Grid, start, robot_radius: float = 0.227,
