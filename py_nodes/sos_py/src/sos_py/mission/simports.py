@@ -241,8 +241,6 @@ class SimConfig:
     detect_every_m: float = 0.5      # m of travel between far detections (and 20 degrees turned)
     detect_every_rad: float = 0.35
     frame_gap_steps: int = 2         # control periods between the two frames of a detection
-    pair_min_m: float = 0.02         # m, least baseline between the two frames (parallax)
-    pair_max_turn_rad: float = 0.2   # a pair whose second frame turned more starts again
     map_every_m: float = 0.3
     max_detect_range_m: float = 6.5
     record_every_s: float = 1.0      # rosbag: images at reduced rate
@@ -393,16 +391,11 @@ class SimPorts:
         self._pend_steps = 0
         f1, pose1 = pend
         pose2 = self.w.odom_pose()
-        if math.hypot(pose2[0] - pose1[0], pose2[1] - pose1[1]) < self.cfg.pair_min_m:
-            # no parallax yet: wait (a while) for the base to drive. A slow start keeps the
-            # first frame and lets the baseline grow; only a turn starts the pair again from
-            # here (the first frame would not overlap). Restarting on every slow step left the
-            # look-around's last heading, the start heading, with no detection at all.
+        if math.hypot(pose2[0] - pose1[0], pose2[1] - pose1[1]) < 0.02:
+            # turning on the spot gives no parallax: start the pair again from here and wait
+            # (a while) for the base to drive
             self._pend_tries = getattr(self, "_pend_tries", 0) + 1
-            if self._pend_tries >= 30:
-                self._pending = None
-            elif abs(wrap_angle(pose2[2] - pose1[2])) > self.cfg.pair_max_turn_rad:
-                self._pending = (self.w.render(), pose2)
+            self._pending = (self.w.render(), pose2) if self._pend_tries < 30 else None
             return
         self._pending = None
         f2 = self.w.render()
@@ -480,9 +473,7 @@ class SimPorts:
             r = nav.step(self.w.odom_pose(), self.time(), self.cfg.dt)
             if r.status != NavStatus.ACTIVE:
                 # finish any pending detection so the frame pair is not lost
-                for _ in range(self.cfg.frame_gap_steps):
-                    if getattr(self, "_pending", None) is None:
-                        break
+                if getattr(self, "_pending", None) is not None:
                     self._step(0.0, 0.0)
                 return NavOutcome(r.status == NavStatus.SUCCEEDED, r.message)
             self._step(r.v, r.w)
