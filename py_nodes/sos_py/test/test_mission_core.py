@@ -444,6 +444,37 @@ def test_sure_sparse_look_still_rules_a_query_out():
     assert "shampoo_bottle" in m.ruled_out[1]
 
 
+def test_clearer_direct_look_lifts_a_sparse_rule_out():
+    # a joint viewpoint read 250 points of the tool pack as a soap bar at p = 0.95 (ruled out);
+    # the next stop's cloud had 1033 points of it and read the tool pack at p = 0.82
+    class Clearer(FakePorts):
+        def blobs(self):
+            out = super().blobs()
+            for b in out:
+                b.n_depth_points = 2000 if self.recognized else 0   # a clear cloud only later
+            return out
+
+        def recognize(self, oid, xy, queries):
+            self.recognized.append(oid)
+            if len(self.recognized) == 1:
+                return Recognition("soda_can", 0.95, {"soda_can": 0.95}, 250, 1, xy)
+            return Recognition("shampoo_bottle", 0.82, {"shampoo_bottle": 0.82}, 1033, 1, xy)
+
+        def approach(self, poses, frames, stop):
+            return self.navigate_to(poses[0], stop)     # stop at the start: beyond direct_min_m
+    ports = Clearer({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
+    m, res = run(ports, ["shampoo_bottle"], "full", look_around=False)
+    # the failed look lowered its belief: the blob is a candidate again, confirmed from a viewpoint
+    assert res.recovered_all and ports.recognized == [1, 1, 1]
+    assert any("against 250 that ruled it out" in e.message for e in res.events)
+    # a clearer look that names no query leaves the rule-out as it was
+    ports = Clearer({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
+    ports.recognize = lambda oid, xy, q: (ports.recognized.append(oid) or Recognition(
+        "soda_can", 0.95, {"soda_can": 0.95}, 250 if len(ports.recognized) == 1 else 1033, 1, xy))
+    m, res = run(ports, ["shampoo_bottle"], "full", look_around=False, budget_m=20.0)
+    assert not res.recovered_all and "shampoo_bottle" in m.ruled_out[1]
+
+
 @pytest.mark.parametrize("n_points, probability, why", [
     (18, 0.95, "only 18 points)"),                 # < claim_min_points: a phantom once did
     (238, 0.90, "only 238 points at p < 0.95)"),   # a soda can seen from a joint viewpoint

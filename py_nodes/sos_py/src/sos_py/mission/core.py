@@ -77,6 +77,7 @@ class Mission:
         self.found_objects: set[int] = set()
         self.fail_factor: dict[tuple[int, str], float] = {}
         self.ruled_out: dict[int, set] = {}
+        self.ruled_out_sparse: dict[int, int] = {}   # id -> points of the sparse look that ruled it out
         self.checked: set[int] = set()          # objects looked at once (simple strategies)
         self.direct_done: set[int] = set()
         self.direct_blind: dict[int, tuple[int, int]] = {}   # id -> (n_views then, empty looks)
@@ -258,6 +259,10 @@ class Mission:
         if rec.label is not None and rec.label not in self.remaining and rec.probability >= sure:
             # confidently something else: not any query still to find
             self.ruled_out.setdefault(obj, set()).update(self.remaining)
+            if sparse:
+                self.ruled_out_sparse[int(obj)] = int(rec.n_points)
+            else:
+                self.ruled_out_sparse.pop(int(obj), None)
         elif how == "viewpoint" and rec.label is None and rec.n_points == 0:
             # from a viewpoint planned to see it, not one return near the blob: nothing is there
             self.ruled_out.setdefault(obj, set()).update(self.queries)
@@ -321,6 +326,17 @@ class Mission:
             rb = {q: self.p.direct_failure_rb for q in self.remaining}
             q = rec.label
             sparse = rec.n_points < self.p.direct_min_points
+            if (q in self.remaining and not sparse and not rec.failed
+                    and rec.probability >= self.p.accept_probability
+                    and q in self.ruled_out.get(b.id, ())
+                    and rec.n_points > self.ruled_out_sparse.get(b.id, rec.n_points)):
+                # a sparse look ruled the blob out, a clearer one names a query: the clearer
+                # wins (250 points of a tool pack read as a soap bar at p = 0.95 lost it, though
+                # 1033 points from the next stop read it as the tool pack)
+                self.ruled_out[b.id].discard(q)
+                self.emit("recognize", f"object {b.id}: {rec.n_points} points read as {q}, "
+                          f"against {self.ruled_out_sparse.pop(b.id)} that ruled it out: a "
+                          f"candidate for {q} again", object_id=b.id, label=q, found=False)
             if (q in self.remaining and rec.probability >= self.p.accept_probability and not rec.failed
                     and (sparse or (self.p.strategy in FAR_GUESS and self.ep(b, q) < self.p.ep_threshold))):
                 # one sparse look, or one that contradicts the far guess, is not a claim: the
