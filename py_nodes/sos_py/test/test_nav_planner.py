@@ -67,6 +67,15 @@ def test_goal_just_inside_the_lethal_zone_moves_beside_it():
     assert 0 < math.hypot(end[0] - goal[0], end[1] - goal[1]) <= PlanParams().goal_shift + 1e-9
     assert wall[g.to_cell(*end)] > lethal and "moved" in p.message
     assert plan_path(g, (1.0, 1.0), goal, PlanParams(goal_shift=0.0)).status == NavStatus.GOAL_IN_OBSTACLE
+    # a thin outer wall with unseen space behind it: the goal by the wall stays in the room
+    # (it once moved through the wall, and the navigator drove 15 m looking for a way out)
+    d = g.data.copy()
+    d[:, 130:] = -1                          # beyond x = 6.5 m: never seen
+    d[:100, 128] = OCCUPIED                  # a one-cell wall at x = 6.4 m, open above y = 5 m
+    open_room = Grid(d, RES)
+    goal = (6.56, 1.0)                       # 0.15 m behind it, in the unseen space
+    p = plan_path(open_room, (1.0, 1.0), goal)
+    assert p.status == NavStatus.GOAL_IN_OBSTACLE, p.message
 
 
 def test_failure_codes():

@@ -131,7 +131,7 @@ def plan_path(grid: Grid, start, goal, params: PlanParams = PlanParams(),
 
 
 def _clear_cell_near(grid: Grid, dist: np.ndarray, g_rc, params: PlanParams):
-    """The traversable cell nearest to ``g_rc`` within ``params.goal_shift``, or None."""
+    """The free cell clear of the lethal zone nearest to ``g_rc`` within ``params.goal_shift``."""
     k = int(params.goal_shift / grid.resolution)
     if k < 1:
         return None
@@ -140,7 +140,9 @@ def _clear_cell_near(grid: Grid, dist: np.ndarray, g_rc, params: PlanParams):
     cols = slice(max(0, c0 - k), min(grid.shape[1], c0 + k + 1))
     rr, cc = np.mgrid[rows, cols]
     d = np.hypot(rr - r0, cc - c0)
-    ok = (d <= k + 1e-9) & (dist[rows, cols] > params.lethal_radius) & (grid.data[rows, cols] != OCCUPIED)
+    # only cells seen free: unknown cells beyond a wall are far from any mapped obstacle too, and
+    # a goal by the wall once moved through it, out of the room
+    ok = (d <= k + 1e-9) & (dist[rows, cols] > params.lethal_radius) & (grid.data[rows, cols] == FREE)
     if not ok.any():
         return None
     i = np.argmin(np.where(ok, d, np.inf))
