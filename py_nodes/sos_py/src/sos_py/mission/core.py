@@ -554,13 +554,15 @@ class Mission:
         self.emit("explore", "looking around from the start")
         # six headings (the camera sees 57 degrees), a short drive along each: the floor
         # segmenter needs a little translation for parallax; the hexagon ends at the start.
-        # It begins with the start heading, the one facing into the room: a leg reaches its
-        # heading only at its end, so the last heading gets no baseline before the first plan
+        # Its last heading, the start one, gets no detection before the first plan (a leg
+        # reaches its heading at its end), yet both other orders measured worse: starting with
+        # it (full, seeds 1-20, with two other changes: 24.2 m against 21.3), ending backwards
+        # (its first 15 missions: 23.5 m against 15.5)
         s = self.p.look_around_step_m
         for k in range(6):
             if self._stop():
                 return
-            h = yaw + k * math.pi / 3.0
+            h = yaw + (k + 1) * math.pi / 3.0
             x, y = x + s * math.cos(h), y + s * math.sin(h)
             self.ports.navigate_to((x, y, h), self._stop)
 
