@@ -15,7 +15,7 @@ navigation:
     inflation_radius: 0.55  # m, paths pay extra cost closer than this to obstacles
     unknown_cost: 2.0       # cost factor of unknown cells (1 = as free, >= 1)
     clearance_weight: 4.0   # extra cost at the edge of the untraversable zone
-    goal_shift: 0.1         # m, a goal just inside the untraversable zone moves to the nearest cell clear of it this close (0: refuse)
+    goal_shift: 0.1         # m, a goal just inside the untraversable zone moves to the nearest free cell clear of it this close (0: refuse)
   follow:
     lookahead: 0.35         # m, pure-pursuit look-ahead (0.1..1.0)
     max_linear: 0.4         # m/s (<= robot.max_linear_speed)

@@ -37,8 +37,8 @@ class PlanParams:
     inflation_radius: float = 0.55   # m, paths pay extra cost closer than this to obstacles
     unknown_cost: float = 2.0        # cost factor of unknown cells (1 = as free)
     clearance_weight: float = 4.0    # extra cost at the edge of the lethal zone
-    goal_shift: float = 0.1         # m, a goal just inside the lethal zone moves to the nearest
-                                     # traversable cell this close (move_base's default_tolerance)
+    goal_shift: float = 0.1          # m, a goal just inside the lethal zone moves to the nearest
+                                     # free cell clear of it this close (like move_base's default_tolerance)
 
     @property
     def lethal_radius(self) -> float:
