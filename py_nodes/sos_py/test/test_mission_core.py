@@ -517,3 +517,20 @@ def test_direct_look_with_fewer_than_ct_points_does_not_rule_a_query_out():
     m, res = run(ports, ["cookie_pack"], "gmm_vop", budget_m=30.0)
     assert ports.recognized == [1, 1] and res.recovered_all, res.message
     assert [v["how"] for v in res.visits] == ["direct", "viewpoint"]
+
+
+def test_finite_steps_keep_to_one_unresolved_target():
+    # two unresolved blobs ahead (EP above 0.05, below the candidate threshold): after a step
+    # towards A, B's estimate is the closer one, but the next step still goes for A, not back
+    objects = {1: ("cup", 6.0, 1.0), 2: ("cup", 6.2, -1.2)}
+    ports = FakePorts(objects, {1: {"shampoo_bottle": 0.1}, 2: {"shampoo_bottle": 0.1}})
+    m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", min_blob_views=1), vops())
+    assert m.explore(ports.blobs())
+    first = ports.goals[-1]
+    assert first[1] > 0                                   # towards A (the closer at the start)
+    ports.objects[2] = ("cup", 4.8, -2.0)                 # B's estimate now nearer (4.0 m) than A (4.6 m)
+    assert all(b.distance_m >= 3.5 for b in ports.blobs())    # both still unresolved
+    assert m.explore(ports.blobs())
+    second = ports.goals[-1]
+    ax, ay = 6.0 - first[0], 1.0 - first[1]
+    assert (second[0] - first[0]) * ax + (second[1] - first[1]) * ay > 0.9 * 1.5 * math.hypot(ax, ay)

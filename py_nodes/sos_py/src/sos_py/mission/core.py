@@ -82,6 +82,7 @@ class Mission:
         self.direct_done: set[int] = set()
         self.direct_blind: dict[int, tuple[int, int]] = {}   # id -> (n_views then, empty looks)
         self.stepped: dict[int, int] = {}
+        self._step_target: int | None = None    # the unresolved blob the last finite step went for
         self.failed_goals: list[tuple[float, float]] = []
         self.events: list[Event] = []
         self.visits: list[dict] = []
@@ -507,7 +508,11 @@ class Mission:
             if d > 2.5:
                 unresolved.append((d, b))
         if unresolved:
-            d, b = min(unresolved, key=lambda t: t[0])
+            # keep stepping towards the last target while it is unresolved: the closest one
+            # changes with every step, and the robot zig-zagged between two (22, 5, 22, 5)
+            last = [t for t in unresolved if t[1].id == self._step_target]
+            d, b = last[0] if last else min(unresolved, key=lambda t: t[0])
+            self._step_target = b.id
             self.stepped[b.id] = self.stepped.get(b.id, 0) + 1
             s = min(self.p.step_m, d - 2.0)
             ux, uy = (b.x - pose[0]) / d, (b.y - pose[1]) / d
