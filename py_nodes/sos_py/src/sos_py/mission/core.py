@@ -335,9 +335,10 @@ class Mission:
                 # wins (250 points of a tool pack read as a soap bar at p = 0.95 lost it, though
                 # 1033 points from the next stop read it as the tool pack)
                 self.ruled_out[b.id].discard(q)
+                n_sparse = self.ruled_out_sparse.pop(b.id)
                 self.emit("recognize", f"object {b.id}: {rec.n_points} points read as {q}, "
-                          f"against {self.ruled_out_sparse.pop(b.id)} that ruled it out: a "
-                          f"candidate for {q} again", object_id=b.id, label=q, found=False)
+                          f"against {n_sparse} that ruled it out: a candidate for {q} again",
+                          object_id=b.id, label=q, found=False)
             if (q in self.remaining and rec.probability >= self.p.accept_probability and not rec.failed
                     and (sparse or (self.p.strategy in FAR_GUESS and self.ep(b, q) < self.p.ep_threshold))):
                 # one sparse look, or one that contradicts the far guess, is not a claim: the
