@@ -96,8 +96,11 @@ def plan_path(grid: Grid, start, goal, params: PlanParams = PlanParams(),
                     message=f"robot ({start[0]:.2f}, {start[1]:.2f}) is outside the map")
     if dist is None:
         dist = obstacle_distance(grid)
+    def lethal(rc) -> bool:
+        return grid.data[rc] == OCCUPIED or dist[rc] <= params.lethal_radius
+
     moved = 0.0
-    if grid.data[g_rc] == OCCUPIED or dist[g_rc] <= params.lethal_radius:
+    if lethal(g_rc):
         # an obstacle mapped after the goal was chosen (a small object's footprint grows as
         # frames come in) often leaves it a few cm inside the lethal zone: go just beside it
         alt = _clear_cell_near(grid, dist, g_rc, params)
@@ -105,7 +108,7 @@ def plan_path(grid: Grid, start, goal, params: PlanParams = PlanParams(),
             moved = float(np.hypot(*(np.subtract(alt, g_rc)))) * grid.resolution
             g_rc = alt
             goal = tuple(grid.to_world([alt])[0])
-    if grid.data[g_rc] == OCCUPIED or dist[g_rc] <= params.lethal_radius:
+    if lethal(g_rc):
         return Plan(NavStatus.GOAL_IN_OBSTACLE,
                     message=f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is {dist[g_rc]:.2f} m from an "
                             f"obstacle, closer than the robot radius + margin "
