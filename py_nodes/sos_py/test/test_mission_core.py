@@ -410,6 +410,19 @@ def test_oracle_that_cannot_recognise_does_not_claim_success():
     assert not any(e.phase == "explore" for e in res.events)
 
 
+def test_oracle_takes_the_nearest_of_equally_good_viewpoints():
+    # a uniform VOP: every angle ties for the best; the first in angle order is behind the
+    # object (+x), 2.25 m further than the one facing the robot. A lower bound takes the near one.
+    objects = {1: ("shampoo_bottle", 4.0, 0.0), 2: ("cookie_pack", 4.0, -3.0)}
+    ports = FakePorts(objects, {})
+    m, res = run(ports, ["shampoo_bottle", "cookie_pack"], "oracle")
+    assert res.recovered_all
+    first = ports.goals[0]
+    assert first[0] < 4.0 and math.hypot(first[0] - 4.0, first[1]) == pytest.approx(1.125, abs=0.05)
+    # then the cookie pack from its side facing the shampoo's viewpoint: 3 m or so, not 5
+    assert res.path_length_m < 2.875 + 3.2
+
+
 def test_sparse_look_from_a_viewpoint_does_not_rule_a_query_out():
     # a viewpoint serving two blobs saw one of them from 2 m: 171 points, "a juice box,
     # p = 0.72"; the query keeps a (lowered) belief and is found from a later viewpoint

@@ -716,31 +716,39 @@ class Mission:
         return True
 
     # oracle: knows which objects are the queries -------------------------------------
+    ORACLE_MARGIN = 0.02   # VOP cells this close to the best are equally good (smoothing ties)
+    # beyond 2 m a small object gives fewer than direct_min_points (450) points, and such a
+    # look claims only at p >= 0.95: the cookie pack from 2.9 m (277 points, p 0.94) took 4 looks
+    ORACLE_MAX_M = 2.0
+
     def run_oracle(self) -> None:
         from itertools import permutations
 
-        from sos_py.plan.paths import GridPathLengths
-        from sos_py.vop.viewpoints import ViewChecker, ViewpointParams
+        from sos_py.vop.viewpoints import ViewChecker, ViewpointParams, path_lengths_from
         truth = {}
         for cls, x, y, yaw in self.ports.truth():
             if cls in self.remaining and cls not in truth:
                 truth[cls] = (x, y, yaw)
         sight = ViewChecker(self.vp_params or ViewpointParams())
 
-        def best_pose(q, tried):
-            """The VOP's best cell around the true object that is free and in sight on the
+        def best_poses(q, tried, occ):
+            """The VOP's best cells around the true object that are free and in sight on the
             current map (it grows as the robot drives: a cell behind a wall drops out once the
-            wall is seen), away from the poses already ``tried``; None when there is none."""
+            wall is seen), away from the poses already ``tried``. Many cells tie for the best
+            (the recognizer is good from most angles): all of them, for the tour to choose."""
             x, y, yaw = truth[q]
-            occ = self._occupancy()
             free = occ.free_mask(0.25)
             vop = self.vops[q]
             cells = sorted(((float(vop.p[i, j]), float(a), float(dd))
                             for i, a in enumerate(vop.angle_centres_deg())
                             for j, dd in enumerate(vop.distance_centres_m())
-                            if dd >= 1.0),   # closer, a small object is at the image's lower edge
+                            # closer, a small object is at the image's lower edge
+                            if 1.0 <= dd <= self.ORACLE_MAX_M),
                            key=lambda t: -t[0])
-            for _p, a, dd in cells:
+            out, top = [], None
+            for p, a, dd in cells:
+                if top is not None and p < top - self.ORACLE_MARGIN:
+                    break
                 th = yaw + math.radians(a)
                 vx, vy = x + dd * math.cos(th), y + dd * math.sin(th)
                 r, c = occ.spec.world_to_cell(vx, vy)
@@ -749,25 +757,43 @@ class Mission:
                 if any(math.hypot(vx - px, vy - py) < 0.3 for px, py in tried):
                     continue
                 if sight.clear((vx, vy), (x, y), occ):
-                    return (vx, vy, math.atan2(y - vy, x - vx))
-            return None
+                    top = p if top is None else top
+                    out.append((vx, vy, math.atan2(y - vy, x - vx)))
+            return out
 
-        first = {q: best_pose(q, []) for q in truth}
-        order = [q for q in truth if first[q] is not None]
-        g = self.ports.grid()
-        lengths = GridPathLengths(np.asarray(g.data), g.resolution, (g.origin_x, g.origin_y),
-                                  inflation_radius_m=0.2, unknown_free=True, snap_radius_m=0.4)
+        fields = {}
+
+        def nearest(frm, poses, occ):
+            """The pose of ``poses`` with the shortest path from ``frm``, and that length."""
+            key = (round(frm[0], 2), round(frm[1], 2))
+            if key not in fields:
+                try:
+                    fields[key] = path_lengths_from(occ.free_mask(0.2), occ.spec, frm)
+                except Exception:  # noqa: BLE001 - outside the map: straight lines below
+                    fields[key] = None
+            f = fields[key]
+
+            def length(v):
+                if f is not None:
+                    r, c = occ.spec.world_to_cell(v[0], v[1])
+                    if occ.spec.inside(r, c) and math.isfinite(f[int(r), int(c)]):
+                        return float(f[int(r), int(c)])
+                return math.hypot(v[0] - frm[0], v[1] - frm[1]) + 1e3   # unreachable last
+            best = min(poses, key=length)
+            return best, length(best)
+
+        occ = self._occupancy()
+        cells = {q: best_poses(q, [], occ) for q in truth}
+        order = [q for q in truth if cells[q]]
         pose = self.ports.robot_pose()
-        pts = np.array([pose[:2]] + [first[q][:2] for q in order]).reshape(-1, 2)
-        D = lengths(pts)
         best, best_len = order, math.inf
-        for perm in permutations(range(len(order))):
-            L, at = 0.0, 0
-            for k in perm:
-                L += D[at, k + 1]
-                at = k + 1
+        for perm in permutations(order):
+            L, at = 0.0, pose[:2]
+            for q in perm:
+                v, d = nearest(at, cells[q], occ)
+                L, at = L + d, v[:2]
             if L < best_len:
-                best, best_len = [order[k] for k in perm], L
+                best, best_len = list(perm), L
         self.emit("plan", f"oracle tour {' -> '.join(best)} ({best_len:.1f} m through the best "
                   f"viewpoints)", tour=best)
         for q in best:
@@ -776,9 +802,12 @@ class Mission:
             for k in range(6):
                 if q not in self.remaining or self._stop():
                     break
-                vp = best_pose(q, tried)
-                if vp is None:
+                fields.clear()     # the map and the robot have moved
+                occ = self._occupancy()
+                poses = best_poses(q, tried, occ)
+                if not poses:
                     break
+                vp, _ = nearest(self.ports.robot_pose()[:2], poses, occ)
                 tried.append(vp[:2])
                 oid = -(self.queries.index(q) + 1)   # truth objects have no track id
                 self.execute(Visit([oid], vp, [], self.p.frames,
