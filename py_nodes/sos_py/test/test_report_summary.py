@@ -4,7 +4,7 @@ import json
 import pytest
 
 from sos_py.mission.model import Event, Found
-from sos_py.report.summary import markdown, missed, score
+from sos_py.report.summary import markdown, missed, path_by_activity, score
 
 TRUTH = [{"id": 1, "class_name": "shampoo_bottle", "x": 2.0, "y": 1.0, "yaw": 0.0},
          {"id": 2, "class_name": "cookie_pack", "x": 4.0, "y": -1.0, "yaw": 1.0},
@@ -60,6 +60,27 @@ def test_missed_queries_are_explained_from_the_tracks_near_the_true_object():
     assert "cookie_pack (true object 2 at (4.00, -1.00)): never detected from far" in md
 
 
+def test_path_by_activity_splits_the_path_at_each_navigation_intent():
+    truth = [dict(t, role="query") for t in TRUTH[:2]] + [dict(TRUTH[2], role="clutter")]
+
+    def ev(phase, msg, at, **data):
+        return {"phase": phase, "message": msg, "t": at, "path_length_m": at, "data": data}
+    rep = {"queries": ["shampoo_bottle", "cookie_pack"], "truth": truth, "path_length_m": 12.0,
+           "blobs": [{"id": 5, "nearest_truth": 3, "nearest_m": 0.1},     # the soda can
+                     {"id": 6, "nearest_truth": 1, "nearest_m": 0.2}],    # the shampoo
+           "events": [ev("explore", "looking around from the start", 0.0),
+                      ev("detect", "detect from far", 1.0),
+                      ev("navigate", "to viewpoint 1 for object(s) 5", 1.0, object_ids=[5]),
+                      ev("recognize", "object 5: not a query", 4.0),
+                      ev("explore", "closest frontier: view pose (1, 2)", 4.5),
+                      ev("navigate", "could not reach (1, 2)", 6.0),       # no intent: still exploring
+                      ev("navigate", "to viewpoint 2 for object(s) 5, 6", 7.0, object_ids=[5, 6]),
+                      ev("done", "succeeded", 11.0)]}
+    a = path_by_activity(rep)
+    assert a == {"look_around": 1.0, "explore": 2.5, "to_queries": 5.0, "to_others": 3.5}
+    assert sum(a.values()) == pytest.approx(rep["path_length_m"])
+
+
 def test_path_picture(tmp_path):
     pytest.importorskip("matplotlib")
     from sos_py.report.draw import draw_mission
@@ -103,3 +124,18 @@ def test_bag_round_trip(tmp_path):
     assert rep["found"][0]["correct"] and abs(rep["path_length_m"] - 1.0) < 1e-6
     assert rep["status"] == "succeeded"
     json.dumps(rep)
+
+
+def test_mission_bench_summary_means_the_path_by_activity():
+    from sos_py.mission.bench import summarize, table
+    base = {"strategy": "full", "seed": 1, "recovered_all": True, "object_accuracy": 1.0, "false_claims": 0,
+            "sim_s": 10.0, "wall_s": 5.0}
+    trials = [dict(base, trial=0, path_length_m=10.0,
+                   path_by_activity={"look_around": 1.0, "explore": 4.0, "to_queries": 5.0, "to_others": 0.0}),
+              dict(base, trial=1, path_length_m=20.0,
+                   path_by_activity={"look_around": 1.0, "explore": 8.0, "to_queries": 5.0, "to_others": 6.0}),
+              {"strategy": "full", "seed": 2, "trial": 0, "error": "RuntimeError: x"}]
+    s = summarize(trials, ["full"])["full"]
+    assert s["trials"] == 2 and s["errors"] == 1 and s["path_length_m_mean"] == 15.0
+    assert s["path_by_activity_m_mean"] == {"look_around": 1.0, "explore": 6.0, "to_queries": 5.0, "to_others": 3.0}
+    assert "| full | 1.00 | 6.00 | 5.00 | 3.00 |" in table({"full": s})

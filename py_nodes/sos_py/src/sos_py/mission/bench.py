@@ -56,7 +56,8 @@ def _one(job):
                 "object_accuracy", "path_length_m", "sim_s", "wall_s", "recognitions", "viewpoints_visited")
         return {k: rep[k] for k in keep} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y")}
                                                        for f in rep["found"]],
-                                             "missed": rep.get("missed", [])}
+                                             "missed": rep.get("missed", []),
+                                             "path_by_activity": rep.get("path_by_activity", {})}
     except Exception as e:  # noqa: BLE001 - one failed trial must not lose the others
         return {"strategy": strategy, "seed": seed, "trial": trial, "error": f"{type(e).__name__}: {e}"}
 
@@ -76,6 +77,10 @@ def summarize(trials: list[dict], strategies: list[str]) -> dict:
                   "false_claims": round(sum(t["false_claims"] for t in ts) / n, 3),
                   "sim_s_mean": round(sum(t["sim_s"] for t in ts) / n, 1),
                   "wall_s_mean": round(sum(t["wall_s"] for t in ts) / n, 1)}
+        acts = [t["path_by_activity"] for t in ts if t.get("path_by_activity")]
+        if acts:
+            out[s]["path_by_activity_m_mean"] = {k: round(sum(a.get(k, 0.0) for a in acts) / len(acts), 2)
+                                                 for k in acts[0]}
     return out
 
 
@@ -91,6 +96,13 @@ def table(summary: dict) -> str:
         lines.append(f"| {s} | {r['trials']} | {r['path_length_m_mean']:.2f} | {r['recovery_rate']:.0%} | "
                      f"{r['object_accuracy']:.0%} | {r['false_claims']:.2f} | {r['wall_s_mean']:.0f} | "
                      f"{pp if pp is not None else '-'} | {f'{pr:.1%}' if pr is not None else '-'} |")
+    acts = {s: r["path_by_activity_m_mean"] for s, r in summary.items() if r.get("path_by_activity_m_mean")}
+    if acts:
+        keys = list(next(iter(acts.values())))
+        lines += ["", "Where the path went, mean per trial (m; evaluation, ground truth):", "",
+                  "| strategy | " + " | ".join(k.replace("_", " ") for k in keys) + " |",
+                  "| --- |" + " --- |" * len(keys)]
+        lines += [f"| {s} | " + " | ".join(f"{a.get(k, 0.0):.2f}" for k in keys) + " |" for s, a in acts.items()]
     return "\n".join(lines)
 
 

@@ -149,8 +149,9 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
            "blobs": [_blob_dict(b, ports.tracker.tracks.get(b.id), truth) for b in ports.blobs()], "events": [np_free(e.to_dict()) for e in res.events],
            "path": [[round(v, 3) for v in p] for p in ports.path], "truth": truth,
            "arena": _arena_dict(arena)}
-    from sos_py.report.summary import missed
+    from sos_py.report.summary import missed, path_by_activity
     rep["missed"] = missed(rep)
+    rep["path_by_activity"] = path_by_activity(rep)
     if out_dir is not None:
         if picture:
             from sos_py.report.draw import draw_mission

@@ -61,6 +61,43 @@ def missed(rep: dict, match_m: float = 0.5) -> list[dict]:
     return out
 
 
+ACTIVITIES = ("look_around", "explore", "to_queries", "to_others")
+
+
+def path_by_activity(rep: dict, match_m: float = 0.5) -> dict:
+    """Where the path went (evaluation: reads ground truth): the look-around at the start,
+    exploration (frontiers, finite steps), and visits to viewpoints of objects that are a query
+    (``to_queries``) or not (``to_others``: the far guess's false candidates).
+
+    The path between two events goes to the activity of the last navigation intent before it.
+    An object is a query's when the track's nearest true object within ``match_m`` is a query
+    object of a queried class; the oracle's objects (negative ids) are the queries themselves.
+    """
+    queries = set(rep.get("queries", []))
+    query_truth = {o["id"] for o in rep.get("truth", [])
+                   if o.get("role") == "query" and o["class_name"] in queries}
+    is_query = {b["id"]: b.get("nearest_truth") in query_truth and b.get("nearest_m", math.inf) <= match_m
+                for b in rep.get("blobs", [])}
+    out = dict.fromkeys(ACTIVITIES, 0.0)
+    current, last = None, 0.0
+    events = rep.get("events", [])
+    for e in events + [{"phase": "", "message": "", "path_length_m": rep.get("path_length_m", last)}]:
+        at = float(e.get("path_length_m", last))
+        if current is not None and at > last:
+            out[current] += at - last
+        last = max(last, at)
+        msg, data = e.get("message", ""), e.get("data") or {}
+        if e.get("phase") == "explore":
+            if msg.startswith("looking around"):
+                current = "look_around"
+            elif "step towards" in msg or msg.startswith("closest frontier"):
+                current = "explore"
+        elif e.get("phase") == "navigate" and "object_ids" in data:
+            ids = data["object_ids"]
+            current = "to_queries" if any(i < 0 or is_query.get(i, False) for i in ids) else "to_others"
+    return {k: round(v, 2) for k, v in out.items()}
+
+
 def _missed_lines(rep: dict) -> list[str]:
     rows = missed(rep)
     if not rows:
@@ -90,6 +127,9 @@ def markdown(rep: dict) -> str:
              f"- path length {rep['path_length_m']:.2f} m, simulated time {rep['sim_s']:.1f} s, "
              f"wall time {rep['wall_s']:.1f} s",
              f"- recognitions {rep.get('recognitions', 0)}, viewpoints visited {rep.get('viewpoints_visited', 0)}",
+             *(["- path by activity (evaluation): " + ", ".join(
+                 f"{k.replace('_', ' ')} {v:.1f} m" for k, v in rep["path_by_activity"].items())]
+               if rep.get("path_by_activity") else []),
              "", "| query | object | position (m) | p | how | at (m) | correct | true class |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for f in rep["found"]:
