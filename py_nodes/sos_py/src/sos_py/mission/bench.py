@@ -5,9 +5,10 @@
 
 Trials of a seed share the arena layout and differ in object yaws and start pose. Per strategy:
 ``path_length_m_mean``, ``recovery_rate`` (share of trials with every query recovered correctly),
-``object_accuracy`` (share of queries found correctly), ``false_claims`` (per trial), and
-``wall_s_mean``; a Markdown table beside the JSON. Trials run in parallel processes (lockstep
-simulation: results do not depend on the machine's load).
+``object_accuracy`` (share of queries found correctly), ``false_claims`` (per trial),
+``wall_s_mean`` and ``path_by_activity_m_mean`` (where the path went: look-around, exploration,
+viewpoints of queries and of other objects); a Markdown table beside the JSON. Trials run in
+parallel processes (lockstep simulation: results do not depend on the machine's load).
 """
 from __future__ import annotations
 
