@@ -68,11 +68,12 @@ def test_path_by_activity_splits_the_path_at_each_navigation_intent():
     rep = {"queries": ["shampoo_bottle", "cookie_pack"], "truth": truth, "path_length_m": 12.0,
            "blobs": [{"id": 5, "nearest_truth": 3, "nearest_m": 0.1},     # the soda can
                      {"id": 6, "nearest_truth": 1, "nearest_m": 0.2}],    # the shampoo
-           "events": [ev("explore", "looking around from the start", 0.0),
+           "events": [ev("explore", "looking around from the start", 0.0, look_around=True),
                       ev("detect", "detect from far", 1.0),
                       ev("navigate", "to viewpoint 1 for object(s) 5", 1.0, object_ids=[5]),
                       ev("recognize", "object 5: not a query", 4.0),
-                      ev("explore", "closest frontier: view pose (1, 2)", 4.5),
+                      ev("explore", "closest frontier: view pose (1, 2)", 4.5, goal=[1.0, 2.0, 0.0]),
+                      ev("explore", "map explored: searching the floor not yet seen", 5.0),   # no goal
                       ev("navigate", "could not reach (1, 2)", 6.0),       # no intent: still exploring
                       ev("navigate", "to viewpoint 2 for object(s) 5, 6", 7.0, object_ids=[5, 6]),
                       ev("done", "succeeded", 11.0)]}

@@ -557,7 +557,7 @@ class Mission:
         """A turn on the spot before the first decision: the far detector sees the whole room
         around the start for no path length (the camera sees 57 degrees of it at a time)."""
         x, y, yaw = self.ports.robot_pose()
-        self.emit("explore", "looking around from the start")
+        self.emit("explore", "looking around from the start", look_around=True)
         # six headings (the camera sees 57 degrees), a short drive along each: the floor
         # segmenter needs a little translation for parallax; the hexagon ends at the start.
         # Its last heading, the start one, gets no detection before the first plan (a leg

@@ -69,7 +69,8 @@ def path_by_activity(rep: dict, match_m: float = 0.5) -> dict:
     exploration (frontiers, finite steps), and visits to viewpoints of objects that are a query
     (``to_queries``) or not (``to_others``: the far guess's false candidates).
 
-    The path between two events goes to the activity of the last navigation intent before it.
+    The path between two events goes to the activity of the last navigation intent before it
+    (an explore event with a goal, the look-around's, a navigate event naming its objects).
     An object is a query's when the track's nearest true object within ``match_m`` is a query
     object of a queried class; the oracle's objects (negative ids) are the queries themselves.
     """
@@ -86,11 +87,11 @@ def path_by_activity(rep: dict, match_m: float = 0.5) -> dict:
         if current is not None and at > last:
             out[current] += at - last
         last = max(last, at)
-        msg, data = e.get("message", ""), e.get("data") or {}
+        data = e.get("data") or {}
         if e.get("phase") == "explore":
-            if msg.startswith("looking around"):
+            if data.get("look_around"):
                 current = "look_around"
-            elif "step towards" in msg or msg.startswith("closest frontier"):
+            elif "goal" in data:          # a finite step or a frontier's view pose
                 current = "explore"
         elif e.get("phase") == "navigate" and "object_ids" in data:
             ids = data["object_ids"]
