@@ -371,23 +371,27 @@ class Mission:
         return OccupancyGrid(spec, data)
 
     def _lengths_from_robot(self):
+        return self._lengths_from(self.ports.robot_pose()[:2])
+
+    def _lengths_from(self, xy, occ=None):
+        """Path length (m) over the map from ``xy`` to a point; straight lines when ``xy`` is
+        outside the map, a penalised straight line to a point no path reaches."""
         from sos_py.vop.viewpoints import path_lengths_from
-        occ = self._occupancy()
+        occ = occ if occ is not None else self._occupancy()
         free = occ.free_mask(0.2)
-        pose = self.ports.robot_pose()
         try:
-            field_ = path_lengths_from(free, occ.spec, pose[:2])
-        except Exception:  # noqa: BLE001 - robot outside the map: straight lines
+            field_ = path_lengths_from(free, occ.spec, xy)
+        except Exception:  # noqa: BLE001 - outside the map: straight lines
             field_ = None
 
         def length(x, y):
             if field_ is None:
-                return math.hypot(x - pose[0], y - pose[1])
+                return math.hypot(x - xy[0], y - xy[1])
             r, c = occ.spec.world_to_cell(x, y)
             if not occ.spec.inside(r, c):
                 return math.inf
             d = float(field_[int(r), int(c)])
-            return d if math.isfinite(d) else 3.0 * math.hypot(x - pose[0], y - pose[1]) + 10.0
+            return d if math.isfinite(d) else 3.0 * math.hypot(x - xy[0], y - xy[1]) + 10.0
         return length
 
     def _blocked_goal(self, x, y) -> bool:
@@ -724,7 +728,7 @@ class Mission:
     def run_oracle(self) -> None:
         from itertools import permutations
 
-        from sos_py.vop.viewpoints import ViewChecker, ViewpointParams, path_lengths_from
+        from sos_py.vop.viewpoints import ViewChecker, ViewpointParams
         truth = {}
         for cls, x, y, yaw in self.ports.truth():
             if cls in self.remaining and cls not in truth:
@@ -767,20 +771,9 @@ class Mission:
             """The pose of ``poses`` with the shortest path from ``frm``, and that length."""
             key = (round(frm[0], 2), round(frm[1], 2))
             if key not in fields:
-                try:
-                    fields[key] = path_lengths_from(occ.free_mask(0.2), occ.spec, frm)
-                except Exception:  # noqa: BLE001 - outside the map: straight lines below
-                    fields[key] = None
-            f = fields[key]
-
-            def length(v):
-                if f is not None:
-                    r, c = occ.spec.world_to_cell(v[0], v[1])
-                    if occ.spec.inside(r, c) and math.isfinite(f[int(r), int(c)]):
-                        return float(f[int(r), int(c)])
-                return math.hypot(v[0] - frm[0], v[1] - frm[1]) + 1e3   # unreachable last
-            best = min(poses, key=length)
-            return best, length(best)
+                fields[key] = self._lengths_from(frm, occ)
+            best = min(poses, key=lambda v: fields[key](v[0], v[1]))
+            return best, fields[key](best[0], best[1])
 
         occ = self._occupancy()
         cells = {q: best_poses(q, [], occ) for q in truth}
