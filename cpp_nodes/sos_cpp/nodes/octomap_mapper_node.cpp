@@ -10,6 +10,8 @@
 #include <tf2/LinearMath/Transform.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "sos_cpp/tf_wait.h"
+
 namespace sos_cpp {
 
 namespace {
@@ -83,7 +85,7 @@ bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std:
   geometry_msgs::TransformStamped tf;
   try {
     tf = tf_buffer_.lookupTransform(frame_id_, cloud.header.frame_id, cloud.header.stamp,
-                                    ros::Duration(tf_timeout_));
+                                    sos::tfWait(cloud.header.stamp, tf_timeout_));
   } catch (const tf2::TransformException& e) {
     char within[32];
     std::snprintf(within, sizeof within, "%.2f", tf_timeout_);

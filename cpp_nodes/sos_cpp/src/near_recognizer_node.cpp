@@ -5,6 +5,8 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "sos_cpp/tf_wait.h"
+
 #include <cmath>
 
 namespace sos {
@@ -98,7 +100,7 @@ void NearRecognizerNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& m
                 expected_frame_ + "'";
   } else {
     try {
-      auto t = tf_buffer_.lookupTransform(fixed_frame_, f.frame_id, f.stamp, ros::Duration(0.1));
+      auto t = tf_buffer_.lookupTransform(fixed_frame_, f.frame_id, f.stamp, tfWait(f.stamp, 0.1));
       f.pose = Eigen::Affine3f(tf2::transformToEigen(t).matrix().cast<float>());
       f.msg = msg;
     } catch (const tf2::TransformException& e) {

@@ -35,11 +35,13 @@ class TestFloorSegmenter(unittest.TestCase):
         self.assertGreaterEqual(len(with_objects), 2, f"too few detections: {[a.diagnostic for a in arrays]}")
         gt = [(o.pose.position.x, o.pose.position.y) for o in truth[-1].objects]
         matched, extra, total, unplaced = 0, 0, 0, 0
+        unplaced_at = set()
         for a in with_objects:
             self.assertEqual(a.header.frame_id, "odom")
             for o in a.objects:
                 if not o.has_ground_pose:
                     unplaced += 1  # odom tf not there in time for that image: no world position
+                    unplaced_at.add(round(a.header.stamp.to_sec(), 2))
                     continue
                 total += 1
                 x, y = o.ground_pose.pose.position.x, o.ground_pose.pose.position.y
@@ -49,9 +51,11 @@ class TestFloorSegmenter(unittest.TestCase):
                 else:
                     extra += 1
         self.assertGreater(total, 0)
-        self.assertLessEqual(unplaced, 0.25 * (total + unplaced), f"{unplaced} objects without a ground pose")
-        rospy.loginfo("floor_segmenter test: %d arrays with objects, %d/%d objects matched ground truth",
-                      len(with_objects), matched, total)
+        self.assertLessEqual(unplaced, 0.25 * (total + unplaced),
+                             f"{unplaced} objects without a ground pose, at sim s {sorted(unplaced_at)}")
+        rospy.loginfo("floor_segmenter test: %d arrays with objects, %d/%d objects matched ground truth, "
+                      "%d without a ground pose (at sim s %s)",
+                      len(with_objects), matched, total, unplaced, sorted(unplaced_at))
         # most published objects are real objects, located within ~10 % of their distance
         self.assertGreaterEqual(matched / total, 0.75, f"{matched}/{total} matched")
         self.assertLessEqual(extra / len(with_objects), 1.5, f"{extra} unmatched in {len(with_objects)} arrays")
