@@ -19,7 +19,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from .model import STRATEGIES
+from .model import PERCEPTIONS, STRATEGIES
 
 PAPER = {"greedy": (20.28, 0.76), "gmm": (11.31, 0.753), "gmm_vop": (13.36, 0.843),
          "multiview": (15.51, None), "full": (11.65, 0.92)}
@@ -40,13 +40,13 @@ def parse_list(text: str, kind=int) -> list:
 
 
 def _one(job):
-    seed, trial, strategy, queries, budget_m, far_model = job
+    seed, trial, strategy, queries, budget_m, far_model, perception = job
     from .demo import run_trial
     try:
         for attempt in range(6):
             try:
                 rep = run_trial(seed, queries, strategy, None, trial, budget_m, None, far_model, bag=False,
-                                picture=False, log=lambda s: None)
+                                picture=False, log=lambda s: None, perception=perception)
                 break
             except ValueError as e:
                 # a parameter file edited ahead of its code (a tree under work): wait, retry
@@ -115,6 +115,9 @@ def main(argv: list[str]) -> int:
     p.add_argument("--queries", default=None, help="comma-separated queries (default: the papers' three)")
     p.add_argument("--budget-m", type=float, default=None, help="path budget per mission (mission.yaml)")
     p.add_argument("--far-model", default=None)
+    p.add_argument("--perception", default="camera", choices=PERCEPTIONS,
+                   help="evaluation only: far perception from ground truth (true_blobs: every object "
+                        "in view is a blob; true_ids: and its EP is its identity)")
     p.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
     p.add_argument("--json", required=True, help="output JSON (a .md table is written beside it)")
     p.add_argument("--merge", nargs="*", default=None,
@@ -157,7 +160,7 @@ def main(argv: list[str]) -> int:
     except ModelMissing as e:
         print(f"sos bench mission: {e}", file=sys.stderr)
         return 2
-    jobs = [(s, t, st, queries, a.budget_m, a.far_model) for st in strategies for s in seeds
+    jobs = [(s, t, st, queries, a.budget_m, a.far_model, a.perception) for st in strategies for s in seeds
             for t in range(a.trials)]
     t0 = time.time()
     trials = []
@@ -177,6 +180,7 @@ def main(argv: list[str]) -> int:
                       flush=True)
     summary = summarize(trials, strategies)
     out = {"seeds": seeds, "trials_per_seed": a.trials, "strategies": strategies, "queries": queries,
+           "perception": a.perception,
            "summary": summary, "paper": PAPER, "wall_s_total": round(time.time() - t0, 1), "trials": trials}
     path = Path(a.json)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -46,9 +46,10 @@ def _blob_dict(b, tr, truth) -> dict:
 def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
               trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
               far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
-              picture: bool = True, log=print, cancel_hook=None) -> dict:
+              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera") -> dict:
     """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
-    robot's start pose (same layout), as the benchmark asks."""
+    robot's start pose (same layout), as the benchmark asks. ``perception`` other than "camera"
+    replaces far perception by ground truth (evaluation only: simports.SimConfig)."""
     import numpy as np
 
     from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena
@@ -57,7 +58,7 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
 
     from .core import Mission
     from .models import load_far_model, load_vops
-    from .simports import SimPorts
+    from .simports import SimConfig, SimPorts
 
     t_wall = time.time()
     queries = list(queries or DEFAULT_QUERIES)
@@ -95,7 +96,7 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
         if bag:
             from .record import BagRecorder
             rec = BagRecorder(out_dir / "mission.bag")
-    ports = SimPorts(world, queries, far_model, recorder=rec)
+    ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec)
     interim = ports.interim + interim        # map / near recognition fallbacks, if any were used
     if rec is not None:
         rec.grid_fn, rec.path_fn = ports.grid, (lambda: ports.path)
@@ -137,7 +138,8 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
             f["x"], f["y"] = float(p[0]), float(p[1])
     summary = score(found, truth, queries)
     g = ports.grid()
-    rep = {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries, "status": res.status,
+    rep = {"strategy": strategy, "seed": seed, "trial": trial, "perception": perception, "queries": queries,
+           "status": res.status,
            "message": res.message, "found": found, **summary,
            "path_length_m": round(res.path_length_m, 3), "sim_s": round(res.sim_s, 2),
            "wall_s": round(time.time() - t_wall, 2), "recognitions": res.recognitions,

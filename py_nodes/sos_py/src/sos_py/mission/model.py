@@ -15,6 +15,8 @@ import numpy as np
 from sos_py.common.params import Param, ParamError
 
 STRATEGIES = ("greedy", "gmm", "gmm_vop", "multiview", "full", "pomdp", "oracle")
+# far perception of the simulated missions; all but "camera" are ground truth, for evaluation
+PERCEPTIONS = ("camera", "true_blobs", "true_ids")
 
 
 class MissionInputError(ValueError):

@@ -30,7 +30,7 @@ from sos_py.common.config import load_yaml, workspace_root
 from sos_py.nav.grid import Grid
 from sos_py.sim.kinematics import pose_matrix, wrap_angle
 
-from .model import Blob, NavOutcome, Recognition
+from .model import PERCEPTIONS, Blob, NavOutcome, Recognition
 
 FLOOR_Z = 0.025          # m, returns below this are floor
 MAX_OBSTACLE_Z = 1.0     # m, returns above this do not block the base (table tops count: < 1 m)
@@ -244,6 +244,12 @@ class SimConfig:
     map_every_m: float = 0.3
     max_detect_range_m: float = 6.5
     record_every_s: float = 1.0      # rosbag: images at reduced rate
+    # evaluation only, like the oracle strategy: "camera" is the real far perception; "true_blobs"
+    # makes every object in view (>= true_min_px pixels) a blob at its true place, guessed from
+    # its own pixels; "true_ids" also gives each blob its true identity as EP. They measure how
+    # much of a mission's path is owed to far perception and how much to search itself.
+    perception: str = "camera"
+    true_min_px: int = 6             # the floor segmenter's min_area_px
 
 
 class SimPorts:
@@ -257,6 +263,10 @@ class SimPorts:
         from sos_py.nav.navigator import Navigator, NavigatorParams
         self.w = world
         self.cfg = config or SimConfig()
+        if self.cfg.perception not in PERCEPTIONS:
+            raise PortError(f"perception {self.cfg.perception!r}: one of {', '.join(PERCEPTIONS)}")
+        self._true_tracks: dict[int, Track] = {}     # object id -> its track (true_* perception)
+        self._true_class: dict[int, str] = {}         # track id -> class (true_ids)
         self.queries = list(queries)
         self.recorder = recorder
         self.log = log or (lambda s: None)
@@ -345,7 +355,9 @@ class SimPorts:
         out = []
         for tr in self.tracker.tracks.values():
             b = Blob(tr.id, tr.x, tr.y, math.sqrt(tr.var), tr.n_depth_points, tr.distance_m, tr.n_views)
-            if self.guesser is not None and tr.id in self.guesser.belief.blobs:
+            if self.cfg.perception == "true_ids":
+                b.eps = {q: (0.99 if self._true_class.get(tr.id) == q else 0.01) for q in self.queries}
+            elif self.guesser is not None and tr.id in self.guesser.belief.blobs:
                 bb = self.guesser.belief.blobs[tr.id]
                 # a blob no view could describe has its prior 0.5: no evidence, no EP
                 for q, st in (bb.queries.items() if bb.n_views > 0 else ()):
@@ -402,6 +414,8 @@ class SimPorts:
         self.detect(f1, pose1, f2, pose2)
 
     def detect(self, f1, pose1, f2, pose2):
+        if self.cfg.perception != "camera":
+            return self._detect_true(f2, pose2)
         T1 = pose_matrix(*pose1) @ self.w.T_base_optical
         T2 = pose_matrix(*pose2) @ self.w.T_base_optical
         T_c2_c1 = np.linalg.inv(T2) @ T1
@@ -435,6 +449,44 @@ class SimPorts:
                     raise PortError(f"far guess: {e} (retrain: ./sos train far --library)") from None
         if self.recorder is not None:
             self.recorder.detections(kept, self.blobs(), self.time())
+
+    def _detect_true(self, f2, pose2):
+        """The true_* perceptions: the objects the frame shows, where they are (evaluation only)."""
+        self._last_detect = pose2
+        self.n_detections += 1
+        T_odom_world = pose_matrix(*pose2) @ np.linalg.inv(pose_matrix(*self.w.robot_pose()))
+        for o in self.w.object_truth():
+            mask = f2.seg == o.id
+            if int(mask.sum()) < self.cfg.true_min_px:
+                continue
+            x, y = (T_odom_world @ np.array([o.x, o.y, 0.0, 1.0]))[:2]
+            dist = math.hypot(x - pose2[0], y - pose2[1])
+            if dist > self.cfg.max_detect_range_m:
+                continue
+            n_depth = int(np.isfinite(f2.depth[mask]).sum())
+            tr = self._true_tracks.get(o.id)
+            if tr is None:
+                tr = Track(self.tracker._next, float(x), float(y), 1e-4, 1, n_depth, dist, self.time())
+                self.tracker.tracks[tr.id] = tr
+                self.tracker._next += 1
+                self._true_tracks[o.id] = tr
+                self._true_class[tr.id] = o.class_name
+            else:
+                tr.x, tr.y = float(x), float(y)
+                tr.n_views += 1
+                tr.n_depth_points, tr.distance_m, tr.last_seen = n_depth, dist, self.time()
+            tr.world_xy = (o.x, o.y)
+            if self.guesser is not None and self.cfg.perception == "true_blobs":
+                from sos_py.far.guess import Blob as FBlob
+                vs, us = np.nonzero(mask)
+                y0, y1, x0, x1 = vs.min(), vs.max() + 1, us.min(), us.max() + 1
+                bearing = math.degrees(math.atan2(y - pose2[1], x - pose2[0]))
+                obs = self.guesser.observe(FBlob(tr.id, np.ascontiguousarray(f2.rgb[y0:y1, x0:x1]),
+                                                 mask[y0:y1, x0:x1].astype(np.uint8), None, bearing_deg=bearing))
+                if obs.updated:
+                    tr.scores.append([round(obs.scores[q], 4) for q in self.queries])
+        if self.recorder is not None:
+            self.recorder.detections([], self.blobs(), self.time())
 
     def _record_frame(self, f):
         if self.recorder is not None and self.time() - self._last_record >= self.cfg.record_every_s:
