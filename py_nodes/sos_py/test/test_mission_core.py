@@ -476,13 +476,43 @@ def test_clearer_direct_look_lifts_a_sparse_rule_out():
     m, res = run(ports, ["shampoo_bottle"], "full", look_around=False)
     # the failed look lowered its belief: the blob is a candidate again, confirmed from a viewpoint
     assert res.recovered_all and ports.recognized == [1, 1, 1]
-    assert any("against 250 that ruled it out" in e.message for e in res.events)
+    assert any("against 250 at p=0.95 that ruled it out" in e.message for e in res.events)
     # a clearer look that names no query leaves the rule-out as it was
     ports = Clearer({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
     ports.recognize = lambda oid, xy, q: (ports.recognized.append(oid) or Recognition(
         "soda_can", 0.95, {"soda_can": 0.95}, 250 if len(ports.recognized) == 1 else 1033, 1, xy))
     m, res = run(ports, ["shampoo_bottle"], "full", look_around=False, budget_m=20.0)
     assert not res.recovered_all and "shampoo_bottle" in m.ruled_out[1]
+
+
+def test_clear_direct_look_after_a_failed_viewpoint_makes_the_blob_a_candidate_again():
+    # a cookie pack read as a shampoo bottle at p = 0.61 from a viewpoint (the VOP said 0.999,
+    # so its EP fell from 0.99 to 0.09), then as the cookie pack at p = 0.97 from 814 points
+    class Later(FakePorts):
+        def blobs(self):
+            out = super().blobs()
+            for b in out:
+                b.n_depth_points = 2000 if self.recognized else 0   # a clear cloud only later
+            return out
+
+        def recognize(self, oid, xy, queries):
+            self.recognized.append(oid)
+            if len(self.recognized) == 1:
+                return Recognition("soda_can", 0.61, {"soda_can": 0.61}, 1175, 1, xy)
+            return Recognition("shampoo_bottle", 0.97, {"shampoo_bottle": 0.97}, 814, 1, xy)
+
+        def approach(self, poses, frames, stop):
+            return self.navigate_to(poses[0], stop)     # stop at the start: beyond direct_min_m
+    sure = {q: uniform_vop(q, 0.999, edges_m=(0.75, 1.0, 1.25)) for q in KNOWN}
+    ports = Later({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.99}})
+    p = MissionParams(strategy="full", budget_m=20.0, min_blob_views=1, look_around=False,
+                      fallback_ep_threshold=0.0)
+    m = Mission(ports, ["shampoo_bottle"], p, sure)
+    res = m.run()
+    assert any("against 1175 at p=0.61 that ruled it out" in e.message for e in res.events)
+    assert any("against the far guess" in e.message for e in res.events)
+    assert res.recovered_all and res.found[0].how == "viewpoint" and ports.recognized == [1, 1, 1]
+    assert m.fail_factor.get((1, "shampoo_bottle"), 1.0) == 1.0
 
 
 @pytest.mark.parametrize("n_points, probability, why", [

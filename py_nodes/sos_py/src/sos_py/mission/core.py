@@ -77,7 +77,8 @@ class Mission:
         self.found_objects: set[int] = set()
         self.fail_factor: dict[tuple[int, str], float] = {}
         self.ruled_out: dict[int, set] = {}
-        self.ruled_out_sparse: dict[int, int] = {}   # id -> points of the sparse look that ruled it out
+        # id -> (points, probability, sparse) of the look that ruled it out
+        self.ruled_out_by: dict[int, tuple[int, float, bool]] = {}
         self.checked: set[int] = set()          # objects looked at once (simple strategies)
         self.direct_done: set[int] = set()
         self.direct_blind: dict[int, tuple[int, int]] = {}   # id -> (n_views then, empty looks)
@@ -260,10 +261,7 @@ class Mission:
         if rec.label is not None and rec.label not in self.remaining and rec.probability >= sure:
             # confidently something else: not any query still to find
             self.ruled_out.setdefault(obj, set()).update(self.remaining)
-            if sparse:
-                self.ruled_out_sparse[int(obj)] = int(rec.n_points)
-            else:
-                self.ruled_out_sparse.pop(int(obj), None)
+            self.ruled_out_by[int(obj)] = (int(rec.n_points), float(rec.probability), sparse)
         elif how == "viewpoint" and rec.label is None and rec.n_points == 0:
             # from a viewpoint planned to see it, not one return near the blob: nothing is there
             self.ruled_out.setdefault(obj, set()).update(self.queries)
@@ -275,10 +273,15 @@ class Mission:
                   object_id=int(obj), label=rec.label, probability=float(rec.probability), found=False)
         return False
 
-    def _hint(self, obj: int, q: str, probability: float, why: str) -> None:
+    def _hint(self, obj: int, q: str, probability: float, why: str, clear: bool = False) -> None:
         """A look that names q but is no claim: the blob becomes a candidate for q, to be
-        confirmed from a planned viewpoint."""
+        confirmed from a planned viewpoint. A ``clear`` look (not sparse) outweighs the failed
+        looks before it: else their failure factor keeps the EP under the threshold and the
+        blob is never confirmed (a cookie pack read as a shampoo bottle at p = 0.61 from a
+        viewpoint, then as the cookie pack at p = 0.97 from 814 points, was left for 35 m)."""
         self.near_hint[(obj, q)] = max(self.near_hint.get((obj, q), 0.0), float(probability))
+        if clear:
+            self.fail_factor.pop((obj, q), None)
         self.emit("recognize", f"object {obj} looks like {q} (p={probability:.2f}, {why}): not a claim, "
                   f"a candidate to confirm from a viewpoint",
                   object_id=obj, label=q, probability=float(probability), found=False)
@@ -327,25 +330,29 @@ class Mission:
             rb = {q: self.p.direct_failure_rb for q in self.remaining}
             q = rec.label
             sparse = rec.n_points < self.p.direct_min_points
+            by = self.ruled_out_by.get(b.id)
             if (q in self.remaining and not sparse and not rec.failed
                     and rec.probability >= self.p.accept_probability
-                    and q in self.ruled_out.get(b.id, ())
-                    and rec.n_points > self.ruled_out_sparse.get(b.id, rec.n_points)):
-                # a sparse look ruled the blob out, a clearer one names a query: the clearer
-                # wins (250 points of a tool pack read as a soap bar at p = 0.95 lost it, though
-                # 1033 points from the next stop read it as the tool pack)
+                    and q in self.ruled_out.get(b.id, ()) and by is not None
+                    and ((by[2] and rec.n_points > by[0]) or rec.probability > by[1])):
+                # a look ruled the blob out, a clearer or surer one names a query: it wins (250
+                # points of a tool pack read as a soap bar at p = 0.95 lost it, though 1033 points
+                # from the next stop read it as the tool pack; 1175 points of a cookie pack read
+                # as the shampoo bottle, found before, at p = 0.61, then 814 as the cookie pack
+                # at p = 0.97)
                 self.ruled_out[b.id].discard(q)
-                n_sparse = self.ruled_out_sparse.pop(b.id)
-                self.emit("recognize", f"object {b.id}: {rec.n_points} points read as {q}, "
-                          f"against {n_sparse} that ruled it out: a candidate for {q} again",
-                          object_id=b.id, label=q, found=False)
+                del self.ruled_out_by[b.id]
+                self.emit("recognize", f"object {b.id}: {rec.n_points} points read as {q} at "
+                          f"p={rec.probability:.2f}, against {by[0]} at p={by[1]:.2f} that ruled it "
+                          f"out: a candidate for {q} again", object_id=b.id, label=q, found=False)
             if (q in self.remaining and rec.probability >= self.p.accept_probability and not rec.failed
                     and (sparse or (self.p.strategy in FAR_GUESS and self.ep(b, q) < self.p.ep_threshold))):
                 # one sparse look, or one that contradicts the far guess, is not a claim: the
                 # blob becomes a candidate for q, to be confirmed from a planned viewpoint
                 self.n_recognitions += 1
                 self._hint(b.id, q, rec.probability,
-                           f"only {rec.n_points} points" if sparse else "against the far guess")
+                           f"only {rec.n_points} points" if sparse else "against the far guess",
+                           clear=not sparse)
                 continue
             found = self._register(b.id, (b.x, b.y), rec, rb, "direct", self.ports.robot_pose())
             if self.p.strategy not in FAR_GUESS:
