@@ -463,7 +463,8 @@ class SimPorts:
             dist = math.hypot(x - pose2[0], y - pose2[1])
             if dist > self.cfg.max_detect_range_m:
                 continue
-            n_depth = int(np.isfinite(f2.depth[mask]).sum())
+            z = f2.depth[mask]      # C_s counted as the segmenter counts it (objects.localize_depth)
+            n_depth = int((np.isfinite(z) & (z > 0.1) & (z < self.segmenter.p.localization_depth_max_m)).sum())
             tr = self._true_tracks.get(o.id)
             if tr is None:
                 tr = Track(self.tracker._next, float(x), float(y), 1e-4, 1, n_depth, dist, self.time())
