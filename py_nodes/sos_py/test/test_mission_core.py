@@ -454,33 +454,42 @@ def test_sure_sparse_look_still_rules_a_query_out():
     assert "shampoo_bottle" in m.ruled_out[1]
 
 
+class FirstThenLater(FakePorts):
+    """A clear cloud (C_s 2000) only after the first look; the first look answers ``first``,
+    every later one ``later`` (label, probability, points); approaches stop where they start
+    (beyond direct_min_m)."""
+
+    def __init__(self, objects, eps, first, later):
+        super().__init__(objects, eps)
+        self.first, self.later = first, later
+
+    def blobs(self):
+        out = super().blobs()
+        for b in out:
+            b.n_depth_points = 2000 if self.recognized else 0
+        return out
+
+    def recognize(self, oid, xy, queries):
+        self.recognized.append(oid)
+        label, p, n = self.first if len(self.recognized) == 1 else self.later
+        return Recognition(label, p, {label: p}, n, 1, xy)
+
+    def approach(self, poses, frames, stop):
+        return self.navigate_to(poses[0], stop)
+
+
 def test_clearer_direct_look_lifts_a_sparse_rule_out():
     # a joint viewpoint read 250 points of the tool pack as a soap bar at p = 0.95 (ruled out);
     # the next stop's cloud had 1033 points of it and read the tool pack at p = 0.82
-    class Clearer(FakePorts):
-        def blobs(self):
-            out = super().blobs()
-            for b in out:
-                b.n_depth_points = 2000 if self.recognized else 0   # a clear cloud only later
-            return out
-
-        def recognize(self, oid, xy, queries):
-            self.recognized.append(oid)
-            if len(self.recognized) == 1:
-                return Recognition("soda_can", 0.95, {"soda_can": 0.95}, 250, 1, xy)
-            return Recognition("shampoo_bottle", 0.82, {"shampoo_bottle": 0.82}, 1033, 1, xy)
-
-        def approach(self, poses, frames, stop):
-            return self.navigate_to(poses[0], stop)     # stop at the start: beyond direct_min_m
-    ports = Clearer({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
+    ports = FirstThenLater({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}},
+                           ("soda_can", 0.95, 250), ("shampoo_bottle", 0.82, 1033))
     m, res = run(ports, ["shampoo_bottle"], "full", look_around=False)
     # the failed look lowered its belief: the blob is a candidate again, confirmed from a viewpoint
     assert res.recovered_all and ports.recognized == [1, 1, 1]
     assert any("against 250 at p=0.95 that ruled it out" in e.message for e in res.events)
     # a clearer look that names no query leaves the rule-out as it was
-    ports = Clearer({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
-    ports.recognize = lambda oid, xy, q: (ports.recognized.append(oid) or Recognition(
-        "soda_can", 0.95, {"soda_can": 0.95}, 250 if len(ports.recognized) == 1 else 1033, 1, xy))
+    ports = FirstThenLater({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}},
+                           ("soda_can", 0.95, 250), ("soda_can", 0.95, 1033))
     m, res = run(ports, ["shampoo_bottle"], "full", look_around=False, budget_m=20.0)
     assert not res.recovered_all and "shampoo_bottle" in m.ruled_out[1]
 
@@ -488,23 +497,9 @@ def test_clearer_direct_look_lifts_a_sparse_rule_out():
 def test_clear_direct_look_after_a_failed_viewpoint_makes_the_blob_a_candidate_again():
     # a cookie pack read as a shampoo bottle at p = 0.61 from a viewpoint (the VOP said 0.999,
     # so its EP fell from 0.99 to 0.09), then as the cookie pack at p = 0.97 from 814 points
-    class Later(FakePorts):
-        def blobs(self):
-            out = super().blobs()
-            for b in out:
-                b.n_depth_points = 2000 if self.recognized else 0   # a clear cloud only later
-            return out
-
-        def recognize(self, oid, xy, queries):
-            self.recognized.append(oid)
-            if len(self.recognized) == 1:
-                return Recognition("soda_can", 0.61, {"soda_can": 0.61}, 1175, 1, xy)
-            return Recognition("shampoo_bottle", 0.97, {"shampoo_bottle": 0.97}, 814, 1, xy)
-
-        def approach(self, poses, frames, stop):
-            return self.navigate_to(poses[0], stop)     # stop at the start: beyond direct_min_m
+    ports = FirstThenLater({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.99}},
+                           ("soda_can", 0.61, 1175), ("shampoo_bottle", 0.97, 814))
     sure = {q: uniform_vop(q, 0.999, edges_m=(0.75, 1.0, 1.25)) for q in KNOWN}
-    ports = Later({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.99}})
     p = MissionParams(strategy="full", budget_m=20.0, min_blob_views=1, look_around=False,
                       fallback_ep_threshold=0.0)
     m = Mission(ports, ["shampoo_bottle"], p, sure)

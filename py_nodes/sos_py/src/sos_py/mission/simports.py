@@ -128,6 +128,12 @@ class BlobTracker:
         self.gate = gate_m
         self._next = 1
 
+    def add(self, xy, var, n_depth, dist, t) -> Track:
+        tr = Track(self._next, float(xy[0]), float(xy[1]), float(var), 1, n_depth, dist, t)
+        self.tracks[tr.id] = tr
+        self._next += 1
+        return tr
+
     def update(self, xy, var, n_depth, dist, t) -> Track:
         best, bd = None, math.inf
         for tr in self.tracks.values():
@@ -136,10 +142,7 @@ class BlobTracker:
             if d < g and d < bd:
                 best, bd = tr, d
         if best is None:
-            best = Track(self._next, float(xy[0]), float(xy[1]), float(var), 1, n_depth, dist, t)
-            self.tracks[best.id] = best
-            self._next += 1
-            return best
+            return self.add(xy, var, n_depth, dist, t)
         k = best.var / (best.var + var)
         best.x += k * (xy[0] - best.x)
         best.y += k * (xy[1] - best.y)
@@ -436,19 +439,22 @@ class SimPorts:
             tr.world_xy = tuple(float(v) for v in (T_w @ np.array([tr.x, tr.y, 0.0, 1.0]))[:2])
             kept.append(det)
             if self.guesser is not None:
-                from sos_py.far.guess import Blob as FBlob
                 x0, y0, x1, y1 = det.bbox
-                cx, cy = pose2[0], pose2[1]
-                bearing = math.degrees(math.atan2(tr.y - cy, tr.x - cx))
-                try:
-                    obs = self.guesser.observe(FBlob(tr.id, np.ascontiguousarray(f2.rgb[y0:y1, x0:x1]),
-                                                     det.mask.astype(np.uint8), None, bearing_deg=bearing))
-                    if obs.updated:
-                        tr.scores.append([round(obs.scores[q], 4) for q in self.queries])
-                except RuntimeError as e:   # far.model.ModelError: a model of other features
-                    raise PortError(f"far guess: {e} (retrain: ./sos train far --library)") from None
+                self._far_guess(tr, f2.rgb[y0:y1, x0:x1], det.mask, pose2)
         if self.recorder is not None:
             self.recorder.detections(kept, self.blobs(), self.time())
+
+    def _far_guess(self, tr, rgb_crop, mask_crop, pose):
+        """One far view of a track's blob into the far guess (its scores kept for the report)."""
+        from sos_py.far.guess import Blob as FBlob
+        bearing = math.degrees(math.atan2(tr.y - pose[1], tr.x - pose[0]))
+        try:
+            obs = self.guesser.observe(FBlob(tr.id, np.ascontiguousarray(rgb_crop),
+                                             mask_crop.astype(np.uint8), None, bearing_deg=bearing))
+        except RuntimeError as e:   # far.model.ModelError: a model of other features
+            raise PortError(f"far guess: {e} (retrain: ./sos train far --library)") from None
+        if obs.updated:
+            tr.scores.append([round(obs.scores[q], 4) for q in self.queries])
 
     def _detect_true(self, f2, pose2):
         """The true_* perceptions: the objects the frame shows, where they are (evaluation only)."""
@@ -466,11 +472,8 @@ class SimPorts:
             z = f2.depth[mask]      # C_s counted as the segmenter counts it (objects.localize_depth)
             n_depth = int((np.isfinite(z) & (z > 0.1) & (z < self.segmenter.p.localization_depth_max_m)).sum())
             tr = self._true_tracks.get(o.id)
-            if tr is None:
-                tr = Track(self.tracker._next, float(x), float(y), 1e-4, 1, n_depth, dist, self.time())
-                self.tracker.tracks[tr.id] = tr
-                self.tracker._next += 1
-                self._true_tracks[o.id] = tr
+            if tr is None:      # one track per object, however near another it lies
+                tr = self._true_tracks[o.id] = self.tracker.add((x, y), 1e-4, n_depth, dist, self.time())
                 self._true_class[tr.id] = o.class_name
             else:
                 tr.x, tr.y = float(x), float(y)
@@ -478,14 +481,9 @@ class SimPorts:
                 tr.n_depth_points, tr.distance_m, tr.last_seen = n_depth, dist, self.time()
             tr.world_xy = (o.x, o.y)
             if self.guesser is not None and self.cfg.perception == "true_blobs":
-                from sos_py.far.guess import Blob as FBlob
                 vs, us = np.nonzero(mask)
                 y0, y1, x0, x1 = vs.min(), vs.max() + 1, us.min(), us.max() + 1
-                bearing = math.degrees(math.atan2(y - pose2[1], x - pose2[0]))
-                obs = self.guesser.observe(FBlob(tr.id, np.ascontiguousarray(f2.rgb[y0:y1, x0:x1]),
-                                                 mask[y0:y1, x0:x1].astype(np.uint8), None, bearing_deg=bearing))
-                if obs.updated:
-                    tr.scores.append([round(obs.scores[q], 4) for q in self.queries])
+                self._far_guess(tr, f2.rgb[y0:y1, x0:x1], mask[y0:y1, x0:x1], pose2)
         if self.recorder is not None:
             self.recorder.detections([], self.blobs(), self.time())
 
