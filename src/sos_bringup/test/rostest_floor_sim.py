@@ -26,12 +26,19 @@ class TestFloorSegmenter(unittest.TestCase):
             tw = Twist()
             tw.linear.x = 0.2 if (rospy.Time.now() - t0).to_sec() < 10.0 else 0.0
             cmd.publish(tw)
-            if (rospy.Time.now() - t0).to_sec() > 12.0 and len([a for a in arrays if a.objects]) >= 5:
+            placed_arrays = [a for a in arrays if any(o.has_ground_pose for o in a.objects)]
+            if (rospy.Time.now() - t0).to_sec() > 12.0 and len(placed_arrays) >= 5:
                 break
             rate.sleep()
         cmd.publish(Twist())
         self.assertTrue(truth, "no ground truth from the simulator")
         with_objects = [a for a in arrays if a.objects]
+        # until the node's tf listener has connected to the simulator's /tf (tf is not latched),
+        # its objects have no ground pose: that start-up is not counted, what follows must keep it
+        placed = [i for i, a in enumerate(with_objects) if any(o.has_ground_pose for o in a.objects)]
+        self.assertTrue(placed, f"no object ever had a ground pose: {[a.diagnostic for a in arrays]}")
+        self.assertLessEqual(placed[0], 3, f"{placed[0]} arrays before the first ground pose")
+        with_objects = with_objects[placed[0]:]
         self.assertGreaterEqual(len(with_objects), 2, f"too few detections: {[a.diagnostic for a in arrays]}")
         gt = [(o.pose.position.x, o.pose.position.y) for o in truth[-1].objects]
         matched, extra, total, unplaced = 0, 0, 0, 0
@@ -53,9 +60,9 @@ class TestFloorSegmenter(unittest.TestCase):
         self.assertGreater(total, 0)
         self.assertLessEqual(unplaced, 0.25 * (total + unplaced),
                              f"{unplaced} objects without a ground pose, at sim s {sorted(unplaced_at)}")
-        rospy.loginfo("floor_segmenter test: %d arrays with objects, %d/%d objects matched ground truth, "
-                      "%d without a ground pose (at sim s %s)",
-                      len(with_objects), matched, total, unplaced, sorted(unplaced_at))
+        rospy.loginfo("floor_segmenter test: %d arrays with objects after %d at start-up, %d/%d objects "
+                      "matched ground truth, %d without a ground pose (at sim s %s)",
+                      len(with_objects), placed[0], matched, total, unplaced, sorted(unplaced_at))
         # most published objects are real objects, located within ~10 % of their distance
         self.assertGreaterEqual(matched / total, 0.75, f"{matched}/{total} matched")
         self.assertLessEqual(extra / len(with_objects), 1.5, f"{extra} unmatched in {len(with_objects)} arrays")
