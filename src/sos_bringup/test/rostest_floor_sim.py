@@ -34,10 +34,12 @@ class TestFloorSegmenter(unittest.TestCase):
         self.assertTrue(truth, "no ground truth from the simulator")
         with_objects = [a for a in arrays if a.objects]
         # until the node's tf listener has connected to the simulator's /tf (tf is not latched),
-        # its objects have no ground pose: that start-up is not counted, what follows must keep it
+        # its objects have no ground pose: that start-up (up to 5 s) is not counted, what follows
+        # must keep it
         placed = [i for i, a in enumerate(with_objects) if any(o.has_ground_pose for o in a.objects)]
         self.assertTrue(placed, f"no object ever had a ground pose: {[a.diagnostic for a in arrays]}")
-        self.assertLessEqual(placed[0], 3, f"{placed[0]} arrays before the first ground pose")
+        first = (with_objects[placed[0]].header.stamp - t0).to_sec()
+        self.assertLess(first, 5.0, f"the first ground pose came {first:.1f} s into the drive")
         with_objects = with_objects[placed[0]:]
         self.assertGreaterEqual(len(with_objects), 2, f"too few detections: {[a.diagnostic for a in arrays]}")
         gt = [(o.pose.position.x, o.pose.position.y) for o in truth[-1].objects]
