@@ -1,4 +1,5 @@
-"""Pieces of the simulator ports that need no simulator: the interim grid mapper, the tracker."""
+"""Pieces of the simulator ports: the interim grid mapper, the tracker (no simulator), and the
+ground-truth perception of the evaluation runs (a small PyBullet world)."""
 import math
 
 import numpy as np

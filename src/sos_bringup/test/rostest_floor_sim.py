@@ -13,6 +13,10 @@ from geometry_msgs.msg import Twist
 from sos_msgs.msg import FloorObjectArray, GroundTruthObjectArray
 
 
+def placed(array) -> bool:
+    return any(o.has_ground_pose for o in array.objects)
+
+
 class TestFloorSegmenter(unittest.TestCase):
     def test_objects_found_and_located_against_ground_truth(self):
         arrays, truth = [], []
@@ -26,8 +30,7 @@ class TestFloorSegmenter(unittest.TestCase):
             tw = Twist()
             tw.linear.x = 0.2 if (rospy.Time.now() - t0).to_sec() < 10.0 else 0.0
             cmd.publish(tw)
-            placed_arrays = [a for a in arrays if any(o.has_ground_pose for o in a.objects)]
-            if (rospy.Time.now() - t0).to_sec() > 12.0 and len(placed_arrays) >= 5:
+            if (rospy.Time.now() - t0).to_sec() > 12.0 and sum(map(placed, arrays)) >= 5:
                 break
             rate.sleep()
         cmd.publish(Twist())
@@ -36,11 +39,11 @@ class TestFloorSegmenter(unittest.TestCase):
         # until the node's tf listener has connected to the simulator's /tf (tf is not latched),
         # its objects have no ground pose: that start-up (up to 5 s) is not counted, what follows
         # must keep it
-        placed = [i for i, a in enumerate(with_objects) if any(o.has_ground_pose for o in a.objects)]
-        self.assertTrue(placed, f"no object ever had a ground pose: {[a.diagnostic for a in arrays]}")
-        first = (with_objects[placed[0]].header.stamp - t0).to_sec()
+        start = next((i for i, a in enumerate(with_objects) if placed(a)), None)
+        self.assertIsNotNone(start, f"no object ever had a ground pose: {[a.diagnostic for a in arrays]}")
+        first = (with_objects[start].header.stamp - t0).to_sec()
         self.assertLess(first, 5.0, f"the first ground pose came {first:.1f} s into the drive")
-        with_objects = with_objects[placed[0]:]
+        with_objects = with_objects[start:]
         self.assertGreaterEqual(len(with_objects), 2, f"too few detections: {[a.diagnostic for a in arrays]}")
         gt = [(o.pose.position.x, o.pose.position.y) for o in truth[-1].objects]
         matched, extra, total, unplaced = 0, 0, 0, 0
@@ -64,7 +67,7 @@ class TestFloorSegmenter(unittest.TestCase):
                              f"{unplaced} objects without a ground pose, at sim s {sorted(unplaced_at)}")
         rospy.loginfo("floor_segmenter test: %d arrays with objects after %d at start-up, %d/%d objects "
                       "matched ground truth, %d without a ground pose (at sim s %s)",
-                      len(with_objects), placed[0], matched, total, unplaced, sorted(unplaced_at))
+                      len(with_objects), start, matched, total, unplaced, sorted(unplaced_at))
         # most published objects are real objects, located within ~10 % of their distance
         self.assertGreaterEqual(matched / total, 0.75, f"{matched}/{total} matched")
         self.assertLessEqual(extra / len(with_objects), 1.5, f"{extra} unmatched in {len(with_objects)} arrays")
