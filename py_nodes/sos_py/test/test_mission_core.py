@@ -162,7 +162,7 @@ def test_failure_lowers_belief_and_single_look_strategies_give_up():
     assert ports.recognized == [1]                          # checked once, no decision graph
     assert not res.recovered_all
     b = ports.blobs()[0]
-    assert m.ep(b, "shampoo_bottle") == 0.0
+    assert m.beliefs.ep(b, "shampoo_bottle") == 0.0
 
 
 @pytest.mark.parametrize("strategy", ["greedy", "gmm", "gmm_vop"])
@@ -195,7 +195,7 @@ def test_direct_recognition_when_cloud_is_clear():
 def test_look_around_drives_a_small_hexagon_back_to_the_start():
     ports = FakePorts({1: ("shampoo_bottle", 4.0, 0.0)}, {1: {"shampoo_bottle": 0.9}})
     m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", look_around_step_m=0.15), vops())
-    m.look_around()
+    m.exploration.look_around()
     headings = sorted(round(math.degrees(g[2])) % 360 for g in ports.goals)
     assert headings == [0, 60, 120, 180, 240, 300]
     assert ports.travelled == pytest.approx(0.9, abs=1e-6)
@@ -250,7 +250,7 @@ def test_empty_direct_look_is_no_evidence_and_is_tried_again_after_a_new_view():
     m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", ct_points=900), vops())
     m.direct_recognitions(ports.blobs())
     assert ports.recognized == [1] and m.remaining == ["shampoo_bottle"]
-    assert m.fail_factor == {} and m.ep(ports.blobs()[0], "shampoo_bottle") == pytest.approx(0.9)
+    assert m.beliefs.of(1).fail_factor == {} and m.beliefs.ep(ports.blobs()[0], "shampoo_bottle") == pytest.approx(0.9)
     m.direct_recognitions(ports.blobs())          # no new view of it: no second look
     assert ports.recognized == [1]
     ports.views = 6
@@ -298,7 +298,7 @@ def test_recognizer_errors_are_no_evidence_and_end_the_mission():
     m, res = run(ports, ["shampoo_bottle"], "full", max_recognizer_failures=2)
     assert res.status == "error" and "no model" in res.message
     assert len(ports.recognized) == 2
-    assert m.ep(ports.blobs()[0], "shampoo_bottle") == pytest.approx(0.9)   # no belief update
+    assert m.beliefs.ep(ports.blobs()[0], "shampoo_bottle") == pytest.approx(0.9)   # no belief update
 
 
 def test_cancel_stops_the_mission():
@@ -436,7 +436,7 @@ def test_sparse_look_from_a_viewpoint_does_not_rule_a_query_out():
     ports = Far(objects, {1: {"shampoo_bottle": 0.9}})
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized == [1, 1]
-    assert "shampoo_bottle" not in m.ruled_out.get(1, set())
+    assert "shampoo_bottle" not in m.beliefs.of(1).ruled_out
 
 
 def test_sure_sparse_look_still_rules_a_query_out():
@@ -451,7 +451,7 @@ def test_sure_sparse_look_still_rules_a_query_out():
     ports = Sure(objects, {1: {"shampoo_bottle": 0.95}, 2: {"shampoo_bottle": 0.5}})
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized.count(1) == 1
-    assert "shampoo_bottle" in m.ruled_out[1]
+    assert "shampoo_bottle" in m.beliefs.of(1).ruled_out
 
 
 class FirstThenLater(FakePorts):
@@ -491,7 +491,7 @@ def test_clearer_direct_look_lifts_a_sparse_rule_out():
     ports = FirstThenLater({1: ("shampoo_bottle", 3.0, 0.0)}, {1: {"shampoo_bottle": 0.9}},
                            ("soda_can", 0.95, 250), ("soda_can", 0.95, 1033))
     m, res = run(ports, ["shampoo_bottle"], "full", look_around=False, budget_m=20.0)
-    assert not res.recovered_all and "shampoo_bottle" in m.ruled_out[1]
+    assert not res.recovered_all and "shampoo_bottle" in m.beliefs.of(1).ruled_out
 
 
 def test_clear_direct_look_after_a_failed_viewpoint_makes_the_blob_a_candidate_again():
@@ -507,7 +507,7 @@ def test_clear_direct_look_after_a_failed_viewpoint_makes_the_blob_a_candidate_a
     assert any("against 1175 at p=0.61 that ruled it out" in e.message for e in res.events)
     assert any("against the far guess" in e.message for e in res.events)
     assert res.recovered_all and res.found[0].how == "viewpoint" and ports.recognized == [1, 1, 1]
-    assert m.fail_factor.get((1, "shampoo_bottle"), 1.0) == 1.0
+    assert m.beliefs.of(1).fail_factor.get("shampoo_bottle", 1.0) == 1.0
 
 
 @pytest.mark.parametrize("n_points, probability, why", [
@@ -526,7 +526,7 @@ def test_sparse_look_naming_a_query_is_no_claim_until_confirmed(n_points, probab
     m, res = run(ports, ["shampoo_bottle"], "full")
     assert res.recovered_all and ports.recognized == [1, 1]
     assert any(why + ": not a claim" in e.message for e in res.events)
-    assert "shampoo_bottle" not in m.ruled_out.get(1, set())
+    assert "shampoo_bottle" not in m.beliefs.of(1).ruled_out
 
 
 def test_sure_sparse_look_claims():
@@ -563,12 +563,12 @@ def test_finite_steps_keep_to_one_unresolved_target():
     objects = {1: ("cup", 6.0, 1.0), 2: ("cup", 6.2, -1.2)}
     ports = FakePorts(objects, {1: {"shampoo_bottle": 0.1}, 2: {"shampoo_bottle": 0.1}})
     m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", min_blob_views=1), vops())
-    assert m.explore(ports.blobs())
+    assert m.exploration.step(ports.blobs())
     first = ports.goals[-1]
     assert first[1] > 0                                   # towards A (the closer at the start)
     ports.objects[2] = ("cup", 4.8, -2.0)                 # B's estimate now nearer (4.0 m) than A (4.6 m)
     assert all(b.distance_m >= 3.5 for b in ports.blobs())    # both still unresolved
-    assert m.explore(ports.blobs())
+    assert m.exploration.step(ports.blobs())
     second = ports.goals[-1]
     ax, ay = 6.0 - first[0], 1.0 - first[1]
     assert (second[0] - first[0]) * ax + (second[1] - first[1]) * ay > 0.9 * 1.5 * math.hypot(ax, ay)
