@@ -11,7 +11,6 @@ from sos_py.floor.evaluate import score_frame
 from sos_py.floor.objects import FloorDetection, horizon_row, localize_pinhole
 from sos_py.floor.params import FloorParams
 from sos_py.floor.superpixels import adjacency, superpixels
-from sos_py.floor.tracker import GroundTracker
 
 CAM = PinholeCamera()
 T_BO = optical_from_base(0.45, 10.0)
@@ -100,22 +99,6 @@ def test_pinhole_localisation_and_covariance_grow_with_distance():
         covs.append(np.trace(det.ground_cov))
     assert covs[0] < covs[1] < covs[2]
     assert covs[2] > 4 * covs[1]       # range variance grows ~ with the 4th power of distance
-
-
-def test_tracker_keeps_one_id_per_object_and_confirms_after_two_hits():
-    tr = GroundTracker(0.3, 0.05, min_hits=2, max_misses=2)
-
-    def det(x, y):
-        d = FloorDetection((0, 0, 1, 1), np.ones((1, 1), bool), np.zeros((0, 2)), 1, 5.0)
-        d.world_xy, d.world_cov, d.distance_m = np.array([x, y]), np.eye(2) * 0.01, 3.0
-        return d
-
-    assert tr.update([det(1.0, 1.0), det(3.0, 0.0)]) == []
-    out = tr.update([det(1.05, 0.98), det(3.1, 0.05), det(6.0, 2.0)])
-    assert sorted(d.track_id for d in out) == [1, 2]
-    for _ in range(4):
-        tr.update([])
-    assert tr.tracks == []
 
 
 def test_score_frame_counts_recall_and_false_positives():

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sos_py.common.config import load_yaml
+from sos_py.common.transforms import pose_matrix, wrap_angle  # noqa: F401 - re-exported
 
 
 @dataclass(frozen=True)
@@ -54,10 +55,6 @@ def diff_drive(pose, v: float, w: float, dt: float) -> tuple[float, float, float
     r = v / w
     return (x + r * (math.sin(th2) - math.sin(th)), y - r * (math.cos(th2) - math.cos(th)),
             wrap_angle(th2))
-
-
-def wrap_angle(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 @dataclass(frozen=True)
@@ -125,9 +122,3 @@ def odom_update(odom_pose, dist: float, turned: float, noise: OdomNoise,
     return x + d * math.cos(mid), y + d * math.sin(mid), wrap_angle(th + a)
 
 
-def pose_matrix(x: float, y: float, yaw: float, z: float = 0.0) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    T = np.eye(4)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:3, 3] = [x, y, z]
-    return T
