@@ -13,8 +13,7 @@ p_clip: 0.03                # (0,0.5), each view's score is clipped to [p, 1-p] 
 use_chamfer: true           # refine the pose from far by directional chamfer matching (001 III-C-2)
 pose_min_score: 0.05        # [0,1], pose only for queries whose score in the view reaches this
 image_buffer: 30            # images kept to match detection stamps (1-300)
-max_stamp_diff: 0.05        # s, largest image/detection stamp difference accepted (0-1)
-camera_frame: ""            # frame for view bearings; "" = the image's frame_id
+base_frame: base_footprint   # robot base frame: each view's bearing starts at its position
 
 # Training (./sos train far): how a near image is turned into far views (features.far_view)
 train:

@@ -8,6 +8,7 @@ type) changes nothing and says why.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +37,16 @@ class Observation:
     scores: dict = field(default_factory=dict)     # P(E_q | this view)
     eps: dict = field(default_factory=dict)        # P(E_q | all views so far)
     yaw_deg: dict = field(default_factory=dict)    # per query, this view, map frame
+
+
+@dataclass
+class FarSummary:
+    """A blob's fused far belief, as the far_guess node publishes it (ExistenceBelief)."""
+    n_views: int
+    eps: dict = field(default_factory=dict)            # query -> EP
+    yaw: dict = field(default_factory=dict)            # query -> most likely map-frame yaw, rad
+    yaw_bins: dict = field(default_factory=dict)       # query -> the model's orientations, rad
+    yaw_belief: dict = field(default_factory=dict)     # query -> belief over them
 
 
 class FarGuesser:
@@ -87,6 +98,30 @@ class FarGuesser:
         res = self.belief.update(blob.id, scores, yaw_lik or None, blob.bearing_deg, self.yaw_bins)
         return Observation(res.updated, res.reason, dict(zip(self.queries, map(float, scores))),
                            self.belief.eps(blob.id), yaw_now)
+
+    def observe_crop(self, track_id: int, rgb: np.ndarray, bbox, mask: np.ndarray, blob_xy,
+                     base_xy) -> Observation:
+        """One view of a tracked blob from a full image: its ``bbox`` (x0, y0, x1, y1) crop and
+        mask, the view's bearing from the base position ``base_xy`` to the track's fused
+        position ``blob_xy`` (both in the map frame). What the node and the lockstep ports call."""
+        x0, y0, x1, y1 = (int(v) for v in bbox)
+        bearing = math.degrees(math.atan2(blob_xy[1] - base_xy[1], blob_xy[0] - base_xy[0]))
+        return self.observe(Blob(int(track_id), np.ascontiguousarray(rgb[y0:y1, x0:x1]),
+                                 np.asarray(mask).astype(np.uint8), None, bearing_deg=bearing))
+
+    def summary(self, blob_id: int) -> FarSummary | None:
+        """What the mission needs of a blob's far belief; None before any view described it."""
+        bb = self.belief.blobs.get(blob_id)
+        if bb is None or bb.n_views == 0:
+            return None
+        out = FarSummary(bb.n_views)
+        for q, st in bb.queries.items():
+            out.eps[q] = st.ep
+            if st.yaw_log_belief is not None:
+                out.yaw[q] = math.radians(st.yaw_deg)
+                out.yaw_bins[q] = np.radians(np.asarray(st.yaw_bins_deg, float))
+                out.yaw_belief[q] = np.asarray(st.yaw_belief, float)
+        return out
 
     def similar_queries(self, blob_id: int) -> list[str]:
         """S_q^v of the papers: the queries the blob may be."""

@@ -1,0 +1,107 @@
+"""sos_msgs from the pipelines' plain data and back: the one conversion the nodes, the executive
+and the mission bag writer share, so what the robot's executive sees of a blob is exactly what
+the lockstep ports hand the mission core (``mission.model.blob_from``)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from geometry_msgs.msg import Point32
+from sensor_msgs.msg import Image, RegionOfInterest
+
+from sos_msgs.msg import ExistenceBelief, FloorObject, FloorObjectArray, QueryBelief
+from sos_py.far.guess import FarSummary
+
+
+def mono8(mask: np.ndarray, header) -> Image:
+    m = np.ascontiguousarray((np.asarray(mask) > 0).astype(np.uint8) * 255)
+    img = Image(header=header, height=int(m.shape[0]), width=int(m.shape[1]), encoding="mono8",
+                is_bigendian=0, step=int(m.shape[1]))
+    img.data = m.tobytes()
+    return img
+
+
+def mask_of(img: Image) -> np.ndarray:
+    """The bool mask of a mono8 Image; ValueError naming what is wrong."""
+    if img.encoding != "mono8":
+        raise ValueError(f"mask encoding is '{img.encoding}', expected mono8")
+    if len(img.data) < img.height * img.step or img.step < img.width:
+        raise ValueError(f"mask data has {len(img.data)} bytes for {img.height} rows of {img.step}")
+    a = np.frombuffer(bytes(img.data), np.uint8, img.height * img.step).reshape(img.height, img.step)
+    return a[:, :img.width] > 0
+
+
+def floor_object(s, header) -> FloorObject:
+    """A ``floor.pipeline.Sighting``: the detection, and its track's fused position after it."""
+    d = s.detection
+    m = FloorObject(header=header, id=int(s.track_id), n_views=int(s.n_views))
+    x0, y0, x1, y1 = (int(v) for v in d.bbox)
+    m.bbox = RegionOfInterest(x_offset=x0, y_offset=y0, width=x1 - x0, height=y1 - y0)
+    m.mask = mono8(d.mask, header)
+    m.contour = [Point32(x=float(u), y=float(v), z=0.0) for u, v in d.contour]
+    m.area_px, m.from_depth, m.n_depth_points = int(d.area_px), bool(d.from_depth), int(d.n_depth_points)
+    m.has_ground_pose = True
+    m.ground_pose.pose.position.x, m.ground_pose.pose.position.y = float(s.x), float(s.y)
+    m.ground_pose.pose.orientation.w = 1.0
+    cov = np.zeros((6, 6))
+    cov[0, 0] = cov[1, 1] = float(s.var)
+    cov[2, 2] = cov[3, 3] = cov[4, 4] = 1e-4     # on the floor
+    cov[5, 5] = math.pi ** 2                      # yaw unknown from a blob
+    m.ground_pose.covariance = [float(v) for v in cov.ravel()]
+    m.distance_m = float(d.distance_m)
+    if d.size_m is not None:
+        m.size.x, m.size.y, m.size.z = (float(v) for v in d.size_m)
+    m.feature_type = "none"
+    return m
+
+
+def floor_object_array(sightings, header, pending: bool, ms: float = 0.0, diagnostic: str = "") -> FloorObjectArray:
+    return FloorObjectArray(header=header, objects=[floor_object(s, header) for s in sightings],
+                            processing_ms=float(ms), pending=bool(pending), diagnostic=diagnostic)
+
+
+@dataclass
+class TrackView:
+    """A track as the floor_segmenter published it (what ``mission.model.blob_from`` reads)."""
+    id: int
+    x: float
+    y: float
+    sigma_m: float
+    n_depth_points: int
+    distance_m: float
+    n_views: int
+
+
+def track_of(m: FloorObject) -> TrackView:
+    p = m.ground_pose.pose.position
+    return TrackView(int(m.id), p.x, p.y, math.sqrt(max(m.ground_pose.covariance[0], 0.0)),
+                     int(m.n_depth_points), float(m.distance_m), int(m.n_views))
+
+
+def existence_belief(object_id: int, pose, summary: FarSummary | None, queries, candidate: bool,
+                     header) -> ExistenceBelief:
+    """``pose``: the blob's PoseWithCovariance; ``summary`` None before any view described it."""
+    m = ExistenceBelief(header=header, object_id=int(object_id), pose=pose, candidate=bool(candidate),
+                        n_views=int(summary.n_views) if summary else 0)
+    for q in queries:
+        qb = QueryBelief(query=q, ep=float(summary.eps.get(q, 0.5)) if summary else 0.5)
+        if summary is not None and q in summary.yaw:
+            qb.has_yaw, qb.yaw = True, float(summary.yaw[q])
+            qb.yaw_bins = [float(v) for v in summary.yaw_bins[q]]
+            qb.yaw_belief = [float(v) for v in summary.yaw_belief[q]]
+        m.beliefs.append(qb)
+    return m
+
+
+def far_summary_of(m: ExistenceBelief) -> FarSummary | None:
+    if m.n_views == 0:
+        return None
+    out = FarSummary(int(m.n_views))
+    for qb in m.beliefs:
+        out.eps[qb.query] = float(qb.ep)
+        if qb.has_yaw:
+            out.yaw[qb.query] = float(qb.yaw)
+            out.yaw_bins[qb.query] = np.asarray(qb.yaw_bins, float)
+            out.yaw_belief[qb.query] = np.asarray(qb.yaw_belief, float)
+    return out
