@@ -67,8 +67,8 @@ class FakePorts:
         self.goals.append(tuple(pose))
         return NavOutcome(True)
 
-    def approach(self, poses, frames, stop):
-        return self.navigate_to(poses[-1], stop)
+    def capture(self):
+        pass
 
     def recognize(self, oid, xy, queries):
         self.recognized.append(oid)

@@ -8,11 +8,13 @@
   <arg name="robot_frame" default="base_footprint"/>
   <arg name="map" default="map" doc="nav_msgs/OccupancyGrid topic (octomap_mapper's projection)"/>
   <arg name="cmd_vel" default="cmd_vel" doc="velocity topic (robot: mobile_base/commands/velocity)"/>
+  <arg name="lockstep" default="false" doc="one control step per simulator tick (strict lockstep)"/>
 
   <node unless="$(arg use_move_base)" pkg="sos_py" type="navigator" name="navigator" output="screen">
     <rosparam command="load" file="$(find sos_py)/config/nav.yaml"/>
     <param name="global_frame" value="$(arg global_frame)"/>
     <param name="robot_frame" value="$(arg robot_frame)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
     <remap from="map" to="$(arg map)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
   </node>

@@ -7,6 +7,8 @@
                      '{goal: {queries: [shampoo_bottle, cookie_pack, tool_pack], time_budget_s: 900}}' -->
   <arg name="sim" default="true" doc="true: the PyBullet simulator; false: real TurtleBot 2 + Kinect topics"/>
   <arg name="seed" default="1" doc="arena seed (sim only)"/>
+  <arg name="trial" default="0" doc="trial of the seed: other object yaws and start pose (sim only)"/>
+  <arg name="lockstep" default="false" doc="sim only: strict lockstep, the stack runs step for step what ./sos demo runs (tests, ./sos bench mission --stack ros)"/>
   <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="queries placed in the arena (sim only)"/>
   <arg name="strategy" default="full" doc="default strategy of the executive (a goal may name another)"/>
   <arg name="gui" default="false" doc="rviz with rviz/mission.rviz"/>
@@ -19,12 +21,16 @@
 
   <include if="$(arg sim)" file="$(find sos_bringup)/launch/sim.launch">
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="trial" value="$(arg trial)"/>
+    <arg name="noise_seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
+    <arg name="strict_lockstep" value="$(arg lockstep)"/>
     <arg name="queries" value="$(arg queries)"/>
     <arg name="cmd_vel" value="$(arg cmd_vel)"/>
     <arg name="gui" value="false"/>
   </include>
 
   <node pkg="sos_py" type="floor_segmenter" name="floor_segmenter" output="screen" respawn="true">
+    <param if="$(arg lockstep)" name="first_id" value="1"/>
     <remap from="image" to="$(arg camera)/rgb/image_raw"/>
     <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
     <remap from="depth" to="$(arg camera)/depth_registered/image_raw"/>
@@ -47,16 +53,20 @@
   <include file="$(find sos_bringup)/launch/mapping.launch">
     <arg name="cloud" value="$(arg camera)/depth_registered/points"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
+    <arg name="lockstep" value="$(arg lockstep)"/>
   </include>
   <include file="$(find sos_bringup)/launch/navigation.launch">
     <arg name="global_frame" value="$(arg map_frame)"/>
     <arg name="cmd_vel" value="$(arg cmd_vel)"/>
+    <arg name="lockstep" value="$(arg lockstep)"/>
   </include>
 
   <node pkg="sos_py" type="executive" name="executive" output="screen">
     <rosparam command="load" file="$(find sos_py)/config/mission.yaml"/>
     <param name="mission/strategy" value="$(arg strategy)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param if="$(arg sim)" name="mission/seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
   </node>
 
   <include if="$(arg record)" file="$(find sos_bringup)/launch/record.launch">

@@ -12,6 +12,9 @@
   <arg name="lockstep" default="true" doc="simulated time advances only when a frame is published"/>
   <arg name="rate" default="10.0" doc="frames per simulated second"/>
   <arg name="lockstep_wait_for" default="" doc="in lockstep, wait for a message on this topic before each frame (e.g. cmd_vel)"/>
+  <arg name="strict_lockstep" default="false" doc="one control period per lockstep/step request (sos_py/ros/lockstep.py)"/>
+  <arg name="trial" default="0" doc="trial of the seed: other object yaws and start pose"/>
+  <arg name="noise_seed" default="0" doc="seed of the sensor and odometry noise (./sos demo: seed * 1000 + trial)"/>
   <arg name="gui" default="false" doc="start rviz with rviz/sim.rviz"/>
   <arg name="cmd_vel" default="cmd_vel" doc="velocity command topic (e.g. mobile_base/commands/velocity)"/>
 
@@ -30,6 +33,9 @@
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="lockstep_wait_for" value="$(arg lockstep_wait_for)"/>
+    <param name="strict_lockstep" value="$(arg strict_lockstep)"/>
+    <param name="trial" value="$(arg trial)"/>
+    <param name="noise_seed" value="$(arg noise_seed)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
   </node>
 

@@ -261,7 +261,7 @@ class Mission:
         bb.direct_done = True
         self.emit("recognize_direct", f"object {b.id} has {b.n_depth_points} depth points "
                   f">= C_t={self.p.ct_points}: recognising from the current cloud", object_id=b.id)
-        rec = self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
+        rec = self.recognize(b)
         if not rec.failed and rec.label is None and rec.n_points == 0:
             # C_s came from the blob's latest detection, made on the way: no evidence, not a
             # failed recognition; tried again after a new view
@@ -292,7 +292,7 @@ class Mission:
         if visit.approach and len(visit.approach) > 1:
             self.emit("approach", f"approach along {len(visit.approach)} poses registering "
                       f"{visit.frames} frames", poses=[list(p) for p in visit.approach])
-            self.ports.approach(visit.approach, visit.frames, self.stop)
+            self.approach(visit.approach, visit.frames)
             if self.cancelled:
                 raise Cancelled()
         out = {}
@@ -302,12 +302,29 @@ class Mission:
             b = blobs_by_id.get(obj) or Blob(obj, *visit.pose[:2])
             self.emit("recognize", f"recognising object {obj} as one of {', '.join(self.remaining)}",
                       object_id=int(obj))
-            rec = self.ports.recognize(obj, (b.x, b.y), list(self.remaining))
+            rec = self.recognize(b)
             v = self.judge_look(b, rec, VIEWPOINT, visit.rb.get(obj, {}), self.ports.robot_pose())
             out[obj] = v.kind == CLAIM
             if not self.strategy.uses_far_guess:
                 self.beliefs.of(obj).checked = True
         return out
+
+    def approach(self, poses, frames: int) -> None:
+        """Drive along an approach trajectory, capturing ``frames`` frames on the way (001 Fig. 7)."""
+        from sos_py.vop.viewpoints import frame_indices
+        for i in sorted(set(int(k) for k in frame_indices(len(poses), max(1, frames)))):
+            if self.stop():
+                return
+            x, y, yaw = poses[i]
+            rx, ry, _ = self.ports.robot_pose()
+            self.ports.navigate_to((x, y, yaw) if math.hypot(x - rx, y - ry) > 0.06 else (rx, ry, yaw), self.stop)
+            self.ports.capture()
+
+    def recognize(self, b: Blob):
+        """Face the blob, then recognise it (from the frames captured on the approach, if any)."""
+        rx, ry, _ = self.ports.robot_pose()
+        self.ports.navigate_to((rx, ry, math.atan2(b.y - ry, b.x - rx)), lambda: False)
+        return self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> MissionResult:

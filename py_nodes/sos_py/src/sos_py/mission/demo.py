@@ -28,19 +28,52 @@ def _arena_dict(arena) -> dict:
             "robot_start": list(arena.robot_start), "floor_type": arena.floor_type}
 
 
-def _blob_dict(b, tr, truth) -> dict:
+def _blob_dict(ports, b, truth) -> dict:
     """A blob for the report; with, for evaluation, its world position, the nearest true object
     and the far scores of each view (what tells why a query was missed)."""
+    from .simports import world_position
     out = {"id": b.id, "x": round(b.x, 3), "y": round(b.y, 3), "n_views": b.n_views,
            "n_depth_points": b.n_depth_points, "eps": {q: round(e, 3) for q, e in b.eps.items()}}
-    if tr is not None and tr.world_xy is not None:
-        wx, wy = tr.world_xy
+    tr = ports.tracker.tracks.get(b.id)
+    wxy = world_position(ports, tr) if tr is not None else None
+    if wxy is not None:
+        wx, wy = wxy
         near = min(truth, key=lambda o: math.hypot(o["x"] - wx, o["y"] - wy), default=None)
-        out |= {"world_xy": [round(wx, 3), round(wy, 3)], "far_scores": tr.scores}
+        out |= {"world_xy": [round(wx, 3), round(wy, 3)], "far_scores": ports.far_scores.get(b.id, [])}
         if near is not None:
             out |= {"nearest_truth": near["id"], "nearest_class": near["class_name"],
                     "nearest_m": round(math.hypot(near["x"] - wx, near["y"] - wy), 3)}
     return out
+
+
+def pipeline_params() -> dict:
+    """The parameter files the launch files load, for the lockstep ports (this entry point reads them)."""
+    from sos_py.common.config import load_yaml, read_yaml
+    from sos_py.floor.params import FloorParams
+    from sos_py.nav.navigator import NavigatorParams
+
+    from .models import far_params
+    cfg = workspace_root() / "py_nodes" / "sos_py" / "config"
+    nav = read_yaml(cfg / "nav.yaml").get("navigation", {})
+    return {"floor_params": FloorParams.load(),
+            "nav_params": NavigatorParams.from_dict(nav, load_yaml("robot.yaml")["robot"]),
+            "far_settings": far_params(),
+            "odom": read_yaml(cfg / "sim.yaml").get("odom", {})}
+
+
+def _open_bag(out_dir, bag, log):
+    if out_dir is None:
+        return None
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if not bag:
+        return None
+    try:
+        from sos_msgs.msg import GroundTruthObjectArray, MissionStatus  # noqa: F401
+    except ImportError as e:
+        log(f"sos demo: no mission.bag: the sos_msgs Python messages are not importable ({e}); run ./sos setup")
+        return None
+    from .record import BagRecorder
+    return BagRecorder(out_dir / "mission.bag")
 
 
 def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
@@ -49,10 +82,9 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
               picture: bool = True, log=print, cancel_hook=None, perception: str = "camera") -> dict:
     """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
     robot's start pose (same layout), as the benchmark asks. ``perception`` other than "camera"
-    replaces far perception by ground truth (evaluation only: simports.SimConfig)."""
-    import numpy as np
-
-    from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena
+    replaces far perception by ground truth (evaluation only: sos_py.evaluation.ground_truth)."""
+    from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena, with_trial
+    from sos_py.sim.kinematics import OdomNoise
     from sos_py.sim.world import World
     from sos_py.vop.config import viewpoint_params
 
@@ -68,54 +100,22 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
     if bad:
         raise MissionInputError(f"unknown quer{'y' if len(bad) == 1 else 'ies'} {', '.join(map(repr, bad))}; "
                                 f"known objects: {', '.join(far_model.objects)}")
-    arena = generate_arena(seed, n_objects=n_objects, queries=tuple(queries))
-    if trial:
-        rng = np.random.default_rng([seed, trial])
-        for o in arena.objects:
-            o.yaw = float(rng.uniform(-math.pi, math.pi))
-        x, y, _ = arena.robot_start
-        arena.robot_start = (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(-0.5, 0.5)),
-                             float(rng.uniform(-0.5, 0.5)))
-    from sos_py.common.config import read_yaml
-    from sos_py.sim.kinematics import OdomNoise
+    pp = pipeline_params()
+    arena = with_trial(generate_arena(seed, n_objects=n_objects, queries=tuple(queries)), seed, trial)
     # the simulator node's odometry error (config/sim.yaml): the same robot in both
-    odom = read_yaml(workspace_root() / "py_nodes" / "sos_py" / "config" / "sim.yaml").get("odom", {})
-    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**odom))
+    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**pp.pop("odom")))
     vops, vop_src = load_vops(queries)
-    interim = [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
-    rec = None
-    if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        if bag:
-            try:
-                from sos_msgs.msg import GroundTruthObjectArray, MissionStatus  # noqa: F401
-            except ImportError as e:
-                log(f"sos demo: no mission.bag: the sos_msgs Python messages are not importable ({e}); "
-                    "run ./sos setup")
-                bag = False
-        if bag:
-            from .record import BagRecorder
-            rec = BagRecorder(out_dir / "mission.bag")
-    ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec)
-    interim = ports.interim + interim        # map / near recognition fallbacks, if any were used
+    rec = _open_bag(out_dir, bag, log)
+    ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec, **pp)
+    meta = {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries, "arena": _arena_dict(arena),
+            "far_model": str(far_path), "vops": vop_src,
+            "interim": [f"VOP of {c}: {v}" for c, v in vop_src.items() if v.startswith("interim")]}
+    mission = Mission(ports, queries, params, vops, viewpoint_params(),
+                      _progress(rec, strategy, queries, params, log, lambda: mission.found))
     if rec is not None:
         rec.grid_fn, rec.path_fn = ports.grid, (lambda: ports.path)
-        rec.string("/mission/meta", {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries,
-                                     "arena": _arena_dict(arena), "far_model": str(far_path),
-                                     "interim": interim}, 0.0)
+        rec.string("/mission/meta", meta, 0.0)
         rec.truth(world.object_truth())
-    found_live = []
-
-    def on_event(ev):
-        if rec is not None:
-            rec.event(ev, strategy, queries, found_live, params.budget_s)
-        if ev.phase in ("recognize", "recognize_direct", "plan", "explore", "done") or \
-                (ev.phase == "navigate" and "could not" in ev.message):
-            log(f"[{ev.t:6.1f} s {ev.path_length_m:5.1f} m] {ev.phase:>16}: {ev.message}")
-
-    mission = Mission(ports, queries, params, vops, viewpoint_params(), on_event)
-    found_live_ref = mission.found
-    found_live = found_live_ref
     if cancel_hook is not None:
         cancel_hook(mission)
     try:
@@ -123,7 +123,29 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
     finally:
         if rec is not None:
             rec.close(ports.time())
-    from sos_py.report.summary import score, write
+    rep = _report(ports, world, res, meta, perception, time.time() - t_wall)
+    if out_dir is not None:
+        _write(out_dir, rep, ports, arena, picture, bag)
+    world.close()
+    return rep
+
+
+def _progress(rec, strategy, queries, params, log, found):
+    def on_event(ev):
+        if rec is not None:
+            rec.event(ev, strategy, queries, found(), params.budget_s)
+        if ev.phase in ("recognize", "recognize_direct", "plan", "explore", "done") or \
+                (ev.phase == "navigate" and "could not" in ev.message):
+            log(f"[{ev.t:6.1f} s {ev.path_length_m:5.1f} m] {ev.phase:>16}: {ev.message}")
+    return on_event
+
+
+def _report(ports, world, res, meta, perception, wall_s) -> dict:
+    """The mission's report: what it did, scored against ground truth (evaluation)."""
+    import numpy as np
+
+    from sos_py.report.summary import missed, path_by_activity, score
+    from sos_py.sim.kinematics import pose_matrix
     truth = [{"id": o.id, "class_name": o.class_name, "x": o.x, "y": o.y, "yaw": o.yaw, "role": o.role}
              for o in world.object_truth()]
     found = [asdict(f) for f in res.found]
@@ -132,43 +154,41 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
         ev = min(ports.eval_poses, key=lambda e: abs(e[0] - f["t"]), default=None)
         f["x_odom"], f["y_odom"] = f["x"], f["y"]
         if ev is not None:
-            from sos_py.sim.kinematics import pose_matrix as _pm
-            T = _pm(*ev[2]) @ np.linalg.inv(_pm(*ev[1]))
-            p = T @ np.array([f["x"], f["y"], 0.0, 1.0])
+            p = pose_matrix(*ev[2]) @ np.linalg.inv(pose_matrix(*ev[1])) @ np.array([f["x"], f["y"], 0.0, 1.0])
             f["x"], f["y"] = float(p[0]), float(p[1])
-    summary = score(found, truth, queries)
-    g = ports.grid()
-    rep = {"strategy": strategy, "seed": seed, "trial": trial, "perception": perception, "queries": queries,
-           "status": res.status,
-           "message": res.message, "found": found, **summary,
+    seg = ports.floor.seg_ms
+    rep = {"strategy": meta["strategy"], "seed": meta["seed"], "trial": meta["trial"], "perception": perception,
+           "queries": meta["queries"], "status": res.status, "message": res.message, "found": found,
+           **score(found, truth, meta["queries"]),
            "path_length_m": round(res.path_length_m, 3), "sim_s": round(res.sim_s, 2),
-           "wall_s": round(time.time() - t_wall, 2), "recognitions": res.recognitions,
-           "viewpoints_visited": res.viewpoints_visited, "detections": ports.n_detections,
+           "wall_s": round(wall_s, 2), "recognitions": res.recognitions,
+           "viewpoints_visited": res.viewpoints_visited, "detections": ports.floor.n_detections,
            "tracks": len(ports.tracker.tracks),
-           "segmentation_ms_mean": round(float(np.mean(ports.seg_ms)), 1) if ports.seg_ms else None,
-           "far_model": str(far_path), "vops": vop_src, "interim": interim,
-           "visits": np_free(res.visits),
-           "blobs": [_blob_dict(b, ports.tracker.tracks.get(b.id), truth) for b in ports.blobs()], "events": [np_free(e.to_dict()) for e in res.events],
-           "path": [[round(v, 3) for v in p] for p in ports.path], "truth": truth,
-           "arena": _arena_dict(arena)}
-    from sos_py.report.summary import missed, path_by_activity
+           "segmentation_ms_mean": round(float(np.mean(seg)), 1) if seg else None,
+           "far_model": meta["far_model"], "vops": meta["vops"], "interim": meta["interim"], "visits": np_free(res.visits),
+           "blobs": [_blob_dict(ports, b, truth) for b in ports.blobs()],
+           "events": [np_free(e.to_dict()) for e in res.events],
+           "path": [[round(v, 3) for v in p] for p in ports.path], "truth": truth, "arena": meta["arena"]}
     rep["missed"] = missed(rep)
     rep["path_by_activity"] = path_by_activity(rep)
-    if out_dir is not None:
-        if picture:
-            from sos_py.report.draw import draw_mission
-            grid = {"data": g.data.ravel().tolist(), "width": g.data.shape[1], "height": g.data.shape[0],
-                    "resolution": g.resolution, "origin_x": g.origin_x, "origin_y": g.origin_y}
-            draw_mission(out_dir / "path.png", arena.bounds, rep["arena"]["furniture"], truth, ports.path,
-                         rep["visits"], found, queries, grid,
-                         f"{strategy}, seed {seed}: {'all found' if rep['recovered_all'] else 'not all found'}"
-                         f" in {rep['path_length_m']:.1f} m")
-            rep["path_png"] = str(out_dir / "path.png")
-        if bag:
-            rep["bag"] = str(out_dir / "mission.bag")
-        write(out_dir, rep)
-    world.close()
     return rep
+
+
+def _write(out_dir, rep, ports, arena, picture, bag) -> None:
+    from sos_py.report.summary import write
+    if picture:
+        from sos_py.report.draw import draw_mission
+        g = ports.grid()
+        grid = {"data": g.data.ravel().tolist(), "width": g.data.shape[1], "height": g.data.shape[0],
+                "resolution": g.resolution, "origin_x": g.origin_x, "origin_y": g.origin_y}
+        draw_mission(out_dir / "path.png", arena.bounds, rep["arena"]["furniture"], rep["truth"], ports.path,
+                     rep["visits"], rep["found"], rep["queries"], grid,
+                     f"{rep['strategy']}, seed {rep['seed']}: {'all found' if rep['recovered_all'] else 'not all found'}"
+                     f" in {rep['path_length_m']:.1f} m")
+        rep["path_png"] = str(out_dir / "path.png")
+    if bag:
+        rep["bag"] = str(out_dir / "mission.bag")
+    write(out_dir, rep)
 
 
 def _parser():

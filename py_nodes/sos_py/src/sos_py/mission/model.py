@@ -19,6 +19,10 @@ STRATEGIES = ("greedy", "gmm", "gmm_vop", "multiview", "full", "pomdp", "oracle"
 PERCEPTIONS = ("camera", "true_blobs", "true_ids")
 
 
+class PortError(RuntimeError):
+    """A module the ports drive cannot work (a tool not built, a model missing or of another version)."""
+
+
 class MissionInputError(ValueError):
     """A mission request that cannot be run (the message says why, for the action result)."""
 
@@ -34,9 +38,9 @@ class Blob:
     distance_m: float = math.inf     # robot to blob at its latest view
     n_views: int = 1
     eps: dict = field(default_factory=dict)         # query -> existential probability (far guess)
-    yaw_deg: dict = field(default_factory=dict)     # query -> map-frame yaw estimate
-    yaw_bins_deg: dict = field(default_factory=dict)
-    yaw_belief: dict = field(default_factory=dict)
+    yaw: dict = field(default_factory=dict)         # query -> map-frame yaw estimate, rad
+    yaw_bins: dict = field(default_factory=dict)    # query -> the model's orientations, rad
+    yaw_belief: dict = field(default_factory=dict)  # query -> belief over them
 
 
 @dataclass
@@ -242,11 +246,24 @@ class Ports(Protocol):
     def distance_travelled(self) -> float: ...
     def time(self) -> float: ...
     def navigate_to(self, pose, stop: Callable[[], bool]) -> NavOutcome: ...
-    def approach(self, poses, frames: int, stop: Callable[[], bool]) -> NavOutcome: ...
-    def recognize(self, object_id: int, xy, queries) -> Recognition: ...
+    def capture(self) -> None: ...                      # keep the current frame for the next recognize
+    def recognize(self, object_id: int, xy, queries) -> Recognition: ...   # captured frames, else the current
     def known_objects(self) -> list[str]: ...
     def publish(self, kind: str, data) -> None: ...
     def truth(self) -> list: ...                        # 'oracle' only: [(class, x, y, yaw)]
+
+
+def blob_from(track, far=None) -> Blob:
+    """The mission's view of one tracked floor object, from its track (``floor.tracker.Track``,
+    or what the floor_segmenter node published of it) and its far belief (``far.guess.FarSummary``,
+    or what the far_guess node published; None before a view could be described). The lockstep
+    ports and the ROS executive both build their blobs here."""
+    b = Blob(int(track.id), float(track.x), float(track.y), float(track.sigma_m), int(track.n_depth_points),
+             float(track.distance_m), int(track.n_views))
+    if far is not None:
+        b.eps = dict(far.eps)
+        b.yaw, b.yaw_bins, b.yaw_belief = dict(far.yaw), dict(far.yaw_bins), dict(far.yaw_belief)
+    return b
 
 
 def validate_request(queries, known, params: MissionParams) -> list[str]:

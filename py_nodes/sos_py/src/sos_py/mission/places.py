@@ -81,9 +81,9 @@ class Places:
         from sos_py.vop.cvop import QueryBelief
         beliefs = []
         for q, e in sim.items():
-            bins = np.asarray(b.yaw_bins_deg.get(q, []), float)
+            bins = np.degrees(np.asarray(b.yaw_bins.get(q, []), float))
             bel = np.asarray(b.yaw_belief.get(q, []), float)
-            beliefs.append(QueryBelief(q, float(e), float(b.yaw_deg.get(q, 0.0)), bins, bel))
+            beliefs.append(QueryBelief(q, float(e), math.degrees(b.yaw.get(q, 0.0)), bins, bel))
         return VBlob(int(b.id), float(b.x), float(b.y), beliefs, float(b.sigma_m))
 
     def vop_viewpoints(self, blobs, joint: bool = True):

@@ -135,37 +135,19 @@ class BagRecorder:
         m.data = small.tobytes()
         self.write("/camera/rgb/image_raw", m, t)
 
-    def detections(self, dets, blobs, t):
-        from sos_msgs.msg import ExistenceBelief, ExistenceBeliefArray, FloorObject, FloorObjectArray, QueryBelief
-        a = FloorObjectArray()
-        a.header.stamp, a.header.frame_id = _stamp(t), "odom"
-        for d in dets:
-            o = FloorObject()
-            o.header = a.header
-            o.id = int(d.track_id or 0)
-            x0, y0, x1, y1 = d.bbox
-            o.bbox.x_offset, o.bbox.y_offset, o.bbox.width, o.bbox.height = x0, y0, x1 - x0, y1 - y0
-            o.area_px, o.has_ground_pose, o.from_depth = int(d.area_px), True, bool(d.from_depth)
-            o.n_depth_points = int(d.n_depth_points)
-            o.ground_pose.pose.position.x, o.ground_pose.pose.position.y = (float(v) for v in d.world_xy)
-            o.ground_pose.pose.orientation.w = 1.0
-            o.distance_m = float(d.distance_m or 0.0)
-            a.objects.append(o)
+    def detections(self, sightings, pending, guesser, t):
+        """What the floor_segmenter and far_guess nodes publish for a segmented pair."""
+        from std_msgs.msg import Header
+
+        from sos_msgs.msg import ExistenceBeliefArray
+        from sos_py.ros.messages import existence_belief, floor_object_array
+        h = Header(stamp=_stamp(t), frame_id="odom")
+        a = floor_object_array(sightings, h, pending)
         self.write("/detections", a, t)
-        b = ExistenceBeliefArray()
-        b.header = a.header
-        for bl in blobs:
-            e = ExistenceBelief()
-            e.header = a.header
-            e.object_id, e.n_views = int(bl.id), int(bl.n_views)
-            e.pose.pose.position.x, e.pose.pose.position.y = float(bl.x), float(bl.y)
-            e.pose.pose.orientation.w = 1.0
-            for q, ep in bl.eps.items():
-                qb = QueryBelief()
-                qb.query, qb.ep, qb.yaw_deg = q, float(ep), float(bl.yaw_deg.get(q, 0.0))
-                e.beliefs.append(qb)
-            e.candidate = any(ep >= 0.45 for ep in bl.eps.values())
-            b.beliefs.append(e)
+        b = ExistenceBeliefArray(header=h)
+        for o in a.objects:
+            b.beliefs.append(existence_belief(o.id, o.ground_pose, guesser.summary(o.id), guesser.queries,
+                                              guesser.belief.is_candidate(o.id), h))
         self.write("/beliefs", b, t)
 
     def publish(self, kind, data, t):

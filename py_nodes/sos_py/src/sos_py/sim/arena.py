@@ -299,6 +299,20 @@ def generate_arena(seed: int, n_objects: int = 20, queries=DEFAULT_QUERIES,
     return arena
 
 
+def with_trial(arena: Arena, seed: int, trial: int) -> Arena:
+    """Trial ``trial`` of a seed's arena: the same layout, other object yaws and another start
+    pose (trial 0 is the arena itself). The benchmark's trials, for the lockstep ports and the
+    simulator node alike."""
+    if trial:
+        rng = np.random.default_rng([seed, trial])
+        for o in arena.objects:
+            o.yaw = float(rng.uniform(-math.pi, math.pi))
+        x, y, _ = arena.robot_start
+        arena.robot_start = (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(-0.5, 0.5)),
+                             float(rng.uniform(-0.5, 0.5)))
+    return arena
+
+
 def _inflated_contains(ob: Obstacle, x: float, y: float, margin: float) -> bool:
     c, s = math.cos(ob.yaw), math.sin(ob.yaw)
     dx, dy = x - ob.x, y - ob.y

@@ -143,7 +143,8 @@ class World:
         self.base = base or BaseModel.from_yaml()
         self.kinect = kinect_model or KinectModel.from_yaml()
         self.odom_noise = odom_noise if odom_noise is not None else OdomNoise()
-        self.rng = np.random.default_rng(seed)
+        self.seed = int(seed)
+        self.rng = np.random.default_rng(seed)     # odometry noise; sensor noise is per frame time
         self.time = 0.0
         self._pb = connect_direct()
         self._vis_cache: dict[str, tuple[int, int]] = {}
@@ -381,13 +382,17 @@ class World:
             labs = np.zeros(sb.shape, np.int32)
             labs[ok] = lut[sb[ok]]
             seg[front] = labs
+        # sensor noise drawn from the frame's time, not from a shared stream: a frame is the same
+        # whoever renders it and however many frames were rendered before (the lockstep ports
+        # render on demand, the simulator node every tick)
+        rng = np.random.default_rng([self.seed, int(round(self.time * 1000.0))])
         if noise and self.rgb_noise > 0:
-            rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape), dtype=cv2.CV_8U)
-        depth = sensor.kinect_depth(z, self.kinect, self.rng) if noise else np.where(
+            rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape, rng), dtype=cv2.CV_8U)
+        depth = sensor.kinect_depth(z, self.kinect, rng) if noise else np.where(
             (z >= self.kinect.depth_min) & (z <= self.kinect.depth_max), z, np.nan).astype(np.float32)
         return Frame(rgb, depth, z, seg, cam, T, self.T_world_base(), self.time)
 
-    def _rgb_noise_sample(self, shape) -> np.ndarray:
+    def _rgb_noise_sample(self, shape, rng) -> np.ndarray:
         """Pixel noise for one frame: a random window of a few pre-drawn noise images (a fresh
         Gaussian draw per frame would cost more than the rest of the colour pipeline)."""
         H, W, C = shape
@@ -397,7 +402,7 @@ class World:
             for b in bank:
                 cv2.randn(b, 0, self.rgb_noise)
             self._noise_bank = bank
-        k, dy, dx = self.rng.integers(0, 4), self.rng.integers(0, 32), self.rng.integers(0, 32)
+        k, dy, dx = rng.integers(0, 4), rng.integers(0, 32), rng.integers(0, 32)
         return bank[k, dy:dy + H, dx:dx + W]
 
     def topview(self, m_per_px: float = 0.02, labels: bool = True) -> np.ndarray:
