@@ -22,3 +22,14 @@ frames:
   base: base_footprint
   camera: camera_rgb_optical_frame
   world: world             # frame of the ground truth (= odom at start); not in tf
+room:                      # rooms lit like rooms, with kinect.yaml realism on (sos_py/sim/lighting.py)
+  lamp_spacing_m: 3.5      # ceiling lamps on a grid about this far apart (6 in a 12 x 7 m room) [0.5, 20]
+  lamp_jitter: 0.25        # relative spread of the lamps' brightness [0, 1]
+  ambient: 0.45            # share of the floor's light that is indirect: no pools, contact shadows only [0, 1]
+  lamp_radius_m: 0.15      # m, a lamp's size: the penumbra of tall things' shadows (0, 2]
+  shadow_strength: 0.7     # share of a lamp's light that an object's shadow takes away [0, 1]
+  peak: 1.2                # brightest floor point relative to the texture [0.5, 1.27]
+  gloss:                   # lamps' highlights on the floor, by floor type: [strength, Blinn-Phong shininess]
+    wood: [0.25, 40.0]     # varnished planks: broad, faint lamp reflections
+    tiles: [0.45, 80.0]    # glazed tiles: tighter, brighter ones
+    carpet: [0.0, 1.0]     # none

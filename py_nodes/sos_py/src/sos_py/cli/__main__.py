@@ -12,6 +12,8 @@ import sys
 COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("demo", None): ("sos_py.mission.demo", "a search mission in simulation; report, path picture and bag in out/<run>/"),
     ("sim", None): ("sos_py.sim.cli", "render an arena: camera view at a distance and a labelled top view (PNG)"),
+    ("sim", "frames"): ("sos_py.sim.frames", "RGB/depth PNGs of a short drive, ideal and realistic Kinect side by side"),
+    ("sim", "kinect-stats"): ("sos_py.sim.kinect_stats", "noise, depth steps and holes of real (PCD) or simulated Kinect frames"),
     ("segment", None): ("sos_py.floor.cli", "find floor objects in FRAME1 FRAME2 and write JSON (and an overlay)"),
     ("clusters", None): ("sos_py.near.cli", "plane + Euclidean clusters of a PCD file (C++/PCL) as JSON"),
     ("inspect", None): ("sos_py.report.inspect", "turn a recorded mission bag back into its report and pictures"),
@@ -30,6 +32,7 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
 }
 
 VERBS_WITH_NAME = {"train", "eval", "bench"}
+VERBS_WITH_OPTIONAL_NAME = {"sim"}   # `./sos sim ARGS` or `./sos sim NAME ARGS`
 
 
 def usage() -> str:
@@ -53,6 +56,8 @@ def main(argv: list[str]) -> int:
             names = sorted(n for v, n in COMMANDS if v == verb)
             print(f"sos {verb}: name what to {verb}: one of {', '.join(names)}", file=sys.stderr)
             return 2
+        key, rest = (verb, rest[0]), rest[1:]
+    elif verb in VERBS_WITH_OPTIONAL_NAME and rest and (verb, rest[0]) in COMMANDS:
         key, rest = (verb, rest[0]), rest[1:]
     else:
         key = (verb, None)

@@ -44,6 +44,7 @@ class ObjectClass:
     group: str            # look-alike group: same colour and size class, different shape/texture
     color: str            # dominant colour name, what a far view sees
     slim_wide: bool = False  # asymmetric: a slim side and a wide body (viewpoint-dependent)
+    material: str = "matte"  # to the Kinect's IR: matte, glossy or metal (kinect.yaml depth/materials)
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -145,7 +146,7 @@ def _library() -> dict[str, ObjectClass]:
                     "none", "red", "red", slim_wide=True),
         ObjectClass("soda_can", "red soda can", (_cyl(0.033, 0.115, side=_lbl(RED, WHITE, "COLA"),
                                                       cap=_solid(SILVER)),),
-                    "rotational", "red", "red"),
+                    "rotational", "red", "red", material="metal"),
         ObjectClass("toy_car", "red toy car with black wheels",
                     (_box(0.05, 0.11, 0.025, z=0.025, all=_solid(RED),
                           pz=_stripes([RED, WHITE], 10, vertical=True)),
@@ -206,20 +207,20 @@ def _library() -> dict[str, ObjectClass]:
                                                              "cols": 4, "button_colors": [
                                                                  GREEN, BLUE, RED, YELLOW]}),
                           all=_solid(BLACK)),),
-                    "none", "dark", "black"),
+                    "none", "dark", "black", material="glossy"),
         # --- small cylinders/cells ------------------------------------------------------------
         ObjectClass("battery_aa", "AA battery lying down",
                     (_cyl(0.007, 0.048, axis="y", side=_lbl(BLACK, (0.85, 0.6, 0.1), "1.5V"),
                           cap=_solid(SILVER), along=True),
                      _cyl(0.0025, 0.002, y=0.025, z=0.007, axis="y", side=_solid(SILVER),
                           cap=_solid(SILVER))),
-                    "mirror", "cell", "black", slim_wide=True),
+                    "mirror", "cell", "black", slim_wide=True, material="metal"),
         ObjectClass("battery_9v", "9V battery standing",
                     (_box(0.017, 0.026, 0.045, px=_lbl(BLACK, (0.85, 0.6, 0.1), "9V"),
                           all=_solid(BLACK)),
                      _cyl(0.004, 0.004, y=0.006, z=0.047, side=_solid(SILVER), cap=_solid(SILVER)),
                      _cyl(0.004, 0.004, y=-0.006, z=0.047, side=_solid(SILVER), cap=_solid(SILVER))),
-                    "none", "cell", "black"),
+                    "none", "cell", "black", material="metal"),
         # --- white round ----------------------------------------------------------------------
         ObjectClass("cup", "white paper cup with a blue stripe",
                     (_cyl(0.04, 0.095, side=_stripes([WHITE] * 5 + [BLUE], 12), cap=_solid(WHITE)),),
@@ -228,7 +229,7 @@ def _library() -> dict[str, ObjectClass]:
                     (_cyl(0.04, 0.09, side=_lbl(WHITE, WHITE, "I <3 ROBOTS", ink=RED),
                           cap=_solid((0.3, 0.2, 0.1))),
                      _box(0.025, 0.01, 0.05, x=-0.05, z=0.045, all=_solid(WHITE))),
-                    "none", "white", "white"),
+                    "none", "white", "white", material="glossy"),
         ObjectClass("glue_stick", "white glue stick with purple cap",
                     (_cyl(0.014, 0.07, side=_lbl(WHITE, (0.5, 0.2, 0.6), "GLUE"), cap=_solid(WHITE)),
                      _cyl(0.0145, 0.025, z=0.0825, side=_solid((0.5, 0.2, 0.6)),

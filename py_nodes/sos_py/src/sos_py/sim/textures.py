@@ -166,14 +166,20 @@ def paint(spec, h: int, w: int, rng: np.random.Generator) -> np.ndarray:
 # ----- floors and walls -------------------------------------------------------------------
 
 FLOOR_TYPES = ("wood", "tiles", "carpet")
+# what each floor is to the Kinect's IR (kinect.yaml depth/materials)
+FLOOR_MATERIAL = {"wood": "varnished", "tiles": "glazed", "carpet": "matte"}
 
 
-def floor_tile(kind: str, seed: int, size_px: int = 1024) -> tuple[np.ndarray, float]:
+def floor_tile(kind: str, seed: int, size_px: int = 1024, room_like: bool = False) -> tuple[np.ndarray, float]:
     """A seamless (wrap-around) floor texture and its size in metres.
 
     wood: planks with grain and tone changes; tiles: ceramic tiles with grout and mottling;
-    carpet: fibre noise with a faint woven pattern. Returns (rgb, metres covered by one tile).
+    carpet: fibre noise with a faint woven pattern, or with ``room_like`` (the realistic
+    camera's rooms) office carpet tiles as in the real Kinect frames: 50 cm squares laid with
+    their pile turned, so neighbours differ in tone, with seams. Returns (rgb, metres covered).
     """
+    if kind == "carpet" and room_like:
+        return carpet_tiles(seed, size_px), 1.0
     rng = np.random.default_rng(seed)
     n = size_px
 
@@ -233,6 +239,29 @@ def floor_tile(kind: str, seed: int, size_px: int = 1024) -> tuple[np.ndarray, f
         raise ValueError(f"unknown floor type '{kind}'; known: {', '.join(FLOOR_TYPES)}")
     img += rng.standard_normal((n, n, 1)) * 3
     return img.clip(0, 255).astype(np.uint8), metres
+
+
+def carpet_tiles(seed: int, n: int = 1024) -> np.ndarray:
+    """2 x 2 carpet tiles (the texture covers 1 m): loop-pile fibres of a few colours,
+    streaks along the pile, the pile turned 90 degrees from tile to tile (a tone change), and
+    dark seams."""
+    rng = np.random.default_rng(seed)
+    base = np.array(rng.choice([[105, 96, 80], [90, 95, 110], [110, 75, 62], [88, 100, 86]]), float)
+    half = n // 2
+    img = np.empty((n, n, 3))
+    for i in range(2):
+        for j in range(2):
+            fib = rng.standard_normal((half, half, 3)) * [0.06, 0.05, 0.08] + rng.standard_normal((half, half, 1)) * 0.10
+            sx, sy = (6.0, 0.8) if (i + j) % 2 else (0.8, 6.0)
+            streak = cv2.GaussianBlur(rng.standard_normal((half, half)).astype(np.float32), (0, 0),
+                                      sigmaX=sx, sigmaY=sy)
+            tone = 1.0 + (0.08 if (i + j) % 2 else -0.06) + 0.02 * rng.standard_normal()
+            img[i * half:(i + 1) * half, j * half:(j + 1) * half] = base * tone * (1 + fib + 1.2 * streak[..., None])
+    img *= 1 + 0.06 * smooth_noise(n, n, 60, rng)[..., None]
+    for k in (0, half):
+        img[k:k + 3] *= 0.7
+        img[:, k:k + 3] *= 0.7
+    return img.clip(0, 255).astype(np.uint8)
 
 
 def wall_texture(seed: int, width_px: int = 512, height_px: int = 256,

@@ -23,6 +23,7 @@ from .arena import Arena, Furniture, PlacedObject
 from .kinematics import BaseModel, OdomNoise
 from .meshes import Part
 from .objects import get_class
+from .camera_model import CameraMotion, KinectRealism
 from .sensor import KinectModel
 
 log = logging.getLogger("sos_py.sim")
@@ -46,6 +47,7 @@ class Frame:
     T_world_optical: np.ndarray
     T_world_base: np.ndarray
     stamp: float               # s, simulation time
+    distortion: tuple = (0.0,) * 5  # plumb_bob D of rgb/depth/seg (camera_info.D); K is camera's
 
     def cloud(self) -> np.ndarray:
         """Organized XYZ (HxWx3 float32, optical frame) of the reported depth."""
@@ -135,9 +137,20 @@ class World:
 
     def __init__(self, arena: Arena, camera: PinholeCamera | None = None,
                  base: BaseModel | None = None, kinect_model: KinectModel | None = None,
-                 odom_noise: OdomNoise | None = None, seed: int = 0, rgb_noise: float = 2.0):
+                 odom_noise: OdomNoise | None = None, seed: int = 0, rgb_noise: float = 2.0,
+                 sensor: KinectRealism | None = None):
         arena.validate()
-        self.rgb_noise = float(rgb_noise)  # sigma of the colour camera's pixel noise, 0-255 units
+        self.rgb_noise = float(rgb_noise)  # ideal camera: sigma of its pixel noise, 0-255 units
+        # the realistic Kinect (kinect.yaml realism) or, when not enabled, the ideal camera
+        self.sensor = sensor if sensor is not None else KinectRealism.from_yaml()
+        self.seed = int(seed)
+        self._kinect_cams: dict = {}
+        self._lighting = None
+        if self.sensor.enabled:   # rooms lit like rooms go with the realistic camera
+            from . import lighting
+            self._lighting = lighting.RoomLighting.from_yaml()
+            self._lamps = lighting.lamps(arena.bounds, arena.wall_height, self._lighting,
+                                         textures.stable_seed("lamps", arena.seed))
         self.arena = arena
         self.camera = camera or kinect()
         self.base = base or BaseModel.from_yaml()
@@ -245,7 +258,8 @@ class World:
         a = self.arena
         x0, y0, x1, y1 = a.bounds
         W, H = a.room
-        tile, metres = textures.floor_tile(a.floor_type, textures.stable_seed("floor", a.seed))
+        tile, metres = textures.floor_tile(a.floor_type, textures.stable_seed("floor", a.seed),
+                                           room_like=self._lighting is not None)
         floor = TexturedPlane(np.array([x0, y0, 0.0]), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]),
                               W, H, tile, metres / tile.shape[1], SEG_FLOOR,
                               shade=AMBIENT + DIFFUSE * LIGHT_DIR[2],
@@ -271,7 +285,10 @@ class World:
         return PlaneRenderer(planes)
 
     def _floor_lightmap(self, m_per_px: float = 0.02) -> np.ndarray:
-        """Soft contact shadows under objects and furniture and a gentle light gradient."""
+        """Soft contact shadows under objects and furniture and a gentle light gradient; with
+        the realistic camera, the lamps' pools of light and soft shadows (lighting.py)."""
+        if self._lighting is not None:
+            return self._lamp_lightmap(m_per_px)
         a = self.arena
         x0, y0, _, _ = a.bounds
         W, H = a.room
@@ -296,6 +313,24 @@ class World:
         occl_o = cv2.GaussianBlur(occl, (0, 0), 1.0)
         lm *= (1.0 - np.maximum(occl_f, occl_o))
         return lm
+
+    def _lamp_lightmap(self, m_per_px: float) -> np.ndarray:
+        from . import lighting
+        casters = [(f.x, f.y, f.yaw, f.size[0], f.size[1], f.size[2], 0.35 if f.kind == "table" else 0.8)
+                   for f in self.arena.furniture]
+        for o in self._objects.values():
+            sx, sy, sz = get_class(o.class_name).size
+            casters.append((o.x, o.y, o.yaw, sx + 0.01, sy + 0.01, sz, 0.8))
+        return lighting.floor_light(self.arena.bounds, self._lamps, casters, self._lighting, m_per_px)
+
+    def _highlights(self, rgb: np.ndarray, seg: np.ndarray, cam: PinholeCamera, T: np.ndarray) -> None:
+        """Add the lamps' highlights to the floor's pixels of ``rgb`` in place (glossy floors)."""
+        from . import lighting
+        strength, shininess = self._lighting.gloss.get(self.arena.floor_type, (0.0, 1.0))
+        hl = lighting.floor_highlights(cam, T, self._lamps, strength, shininess)
+        if hl is not None:
+            lit = cv2.add(rgb, hl.astype(np.uint8) if hl.max() < 256 else np.clip(hl, 0, 255).astype(np.uint8))
+            np.copyto(rgb, lit, where=(seg == SEG_FLOOR)[..., None])
 
     # ---- robot ---------------------------------------------------------------------------
     def set_robot_pose(self, x: float, y: float, yaw: float, reset_odom: bool = True) -> None:
@@ -350,10 +385,36 @@ class World:
 
     # ---- rendering -----------------------------------------------------------------------
     def render(self, T_world_optical: np.ndarray | None = None,
-               camera: PinholeCamera | None = None, noise: bool = True) -> Frame:
-        """Render the Kinect at the robot's camera (or at ``T_world_optical``)."""
+               camera: PinholeCamera | None = None, noise: bool = True,
+               motion: CameraMotion | None = None) -> Frame:
+        """Render the Kinect at the robot's camera (or at ``T_world_optical``).
+
+        With ``self.sensor.enabled`` (kinect.yaml realism) the frame goes through the realistic
+        Kinect (kinect_camera.py), moving with ``motion`` (default: the base's last executed
+        velocity at the robot's camera, none at a given pose); otherwise, and with
+        ``noise=False``, the ideal camera. ``noise=False`` gives the noiseless pinhole frame.
+        """
         cam = camera or self.camera
         T = self.T_world_optical() if T_world_optical is None else np.asarray(T_world_optical)
+        rgb, z, seg = self._render_pinhole(cam, T)
+        if self._lighting is not None:
+            self._highlights(rgb, seg, cam, T)
+        if noise and self.sensor.enabled:
+            if motion is None:
+                motion = (CameraMotion.of_base(*self._vel, self.T_base_optical)
+                          if T_world_optical is None else CameraMotion())
+            sf = self._kinect_camera(cam).process(rgb, z, seg, self.time, motion, self._materials())
+            return Frame(sf.rgb, sf.depth, sf.true_depth, sf.seg, cam, T, self.T_world_base(),
+                         self.time, tuple(float(v) for v in self.sensor.D))
+        if noise and self.rgb_noise > 0:
+            rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape), dtype=cv2.CV_8U)
+        depth = sensor.kinect_depth(z, self.kinect, self.rng) if noise else np.where(
+            (z >= self.kinect.depth_min) & (z <= self.kinect.depth_max), z, np.nan).astype(np.float32)
+        return Frame(rgb, depth, z, seg, cam, T, self.T_world_base(), self.time)
+
+    def _render_pinhole(self, cam: PinholeCamera, T: np.ndarray):
+        """The ideal pinhole frame: planes by homography, objects and furniture by TinyRenderer,
+        composited by depth. Returns (rgb uint8, optical z float32 with inf = nothing, labels)."""
         view = sensor.gl_list(sensor.gl_view(T))
         proj = sensor.gl_list(sensor.gl_projection(cam, NEAR, FAR))
         _, _, rgba, dbuf, segb = self._pb.getCameraImage(
@@ -381,11 +442,24 @@ class World:
             labs = np.zeros(sb.shape, np.int32)
             labs[ok] = lut[sb[ok]]
             seg[front] = labs
-        if noise and self.rgb_noise > 0:
-            rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape), dtype=cv2.CV_8U)
-        depth = sensor.kinect_depth(z, self.kinect, self.rng) if noise else np.where(
-            (z >= self.kinect.depth_min) & (z <= self.kinect.depth_max), z, np.nan).astype(np.float32)
-        return Frame(rgb, depth, z, seg, cam, T, self.T_world_base(), self.time)
+        return rgb, z, seg
+
+    def _kinect_camera(self, cam: PinholeCamera):
+        """The realistic Kinect of this world for ``cam`` (one per resolution, made on first use)."""
+        from .kinect_camera import KinectCamera
+        if cam not in self._kinect_cams:
+            self._kinect_cams[cam] = KinectCamera(cam, self.sensor, self.kinect.depth_min,
+                                                  self.kinect.depth_max, self.seed, self.kinect.rate)
+        return self._kinect_cams[cam]
+
+    def _materials(self) -> dict:
+        """IR (albedo, gloss) per segmentation label: the floor's type, walls, furniture, objects."""
+        d = self.sensor.depth
+        lut = {SEG_FLOOR: d.material(textures.FLOOR_MATERIAL[self.arena.floor_type]),
+               SEG_WALL: d.material("matte"), SEG_FURNITURE: d.material("varnished")}
+        for oid, o in self._objects.items():
+            lut[oid] = d.material(get_class(o.class_name).material)
+        return lut
 
     def _rgb_noise_sample(self, shape) -> np.ndarray:
         """Pixel noise for one frame: a random window of a few pre-drawn noise images (a fresh

@@ -1,0 +1,137 @@
+"""Rooms lit like rooms (with kinect.yaml ``realism``): ceiling lamps, the pools of light and
+the soft shadows they give on the floor, and their highlights on glossy floors.
+
+The floor's light map (a texture over the floor, rebuilt when objects move) is indirect light
+plus each lamp's direct light (cos / r^2), minus the shadows objects and furniture cast away
+from each lamp, blurred by the lamp's size (penumbra). Highlights are view-dependent: per
+frame, a Blinn-Phong lobe of each lamp on the floor under every pixel (computed on a 4x coarser
+grid, they are smooth). Parameters: ``room`` in py_nodes/sos_py/config/sim.yaml.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from sos_py.common.camera import PinholeCamera
+from sos_py.common.config import ConfigError, read_yaml, workspace_root
+
+LAMP_COLOUR = np.array([1.0, 0.95, 0.85], np.float32)   # warm white, RGB
+
+
+@dataclass(frozen=True)
+class RoomLighting:
+    """sim.yaml ``room`` (units there; no defaults here: one source of the values)."""
+    lamp_spacing_m: float
+    lamp_jitter: float
+    ambient: float
+    lamp_radius_m: float
+    shadow_strength: float
+    peak: float
+    gloss: dict
+
+    def __post_init__(self):
+        ok = (0.5 <= self.lamp_spacing_m <= 20 and 0 <= self.lamp_jitter <= 1 and 0 <= self.ambient <= 1
+              and 0 < self.lamp_radius_m <= 2 and 0 <= self.shadow_strength <= 1 and 0.5 <= self.peak <= 1.27)
+        if not ok:
+            raise ConfigError(f"sim.yaml room: a value is out of range in {self}")
+        for k, v in self.gloss.items():
+            if len(v) != 2 or not (0 <= v[0] <= 2 and v[1] >= 1):
+                raise ConfigError(f"sim.yaml room/gloss/{k} must be [strength 0-2, shininess >= 1], got {v}")
+
+    @classmethod
+    def from_yaml(cls) -> "RoomLighting":
+        d = dict(read_yaml(workspace_root() / "py_nodes" / "sos_py" / "config" / "sim.yaml").get("room") or {})
+        if "gloss" in d:
+            d["gloss"] = {k: tuple(float(x) for x in v) for k, v in d["gloss"].items()}
+        try:
+            return cls(**d)
+        except TypeError as e:
+            raise ConfigError(f"sim.yaml room: {e}") from None
+
+
+def lamps(bounds, height: float, p: RoomLighting, seed: int) -> np.ndarray:
+    """Ceiling lamps on a grid about ``lamp_spacing_m`` apart: Nx4 (x, y, z, brightness)."""
+    x0, y0, x1, y1 = bounds
+    nx = max(1, int(round((x1 - x0) / p.lamp_spacing_m)))
+    ny = max(1, int(round((y1 - y0) / p.lamp_spacing_m)))
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(nx):
+        for j in range(ny):
+            b = max(0.1, 1.0 + p.lamp_jitter * rng.standard_normal())
+            out.append((x0 + (i + 0.5) * (x1 - x0) / nx, y0 + (j + 0.5) * (y1 - y0) / ny, height - 0.05, b))
+    return np.array(out, float)
+
+
+def _shadow_mask(shape, origin, m_per_px, lamp, casters, radius_m) -> np.ndarray:
+    """One lamp's shadows on the floor (0-1, HxW): each caster (x, y, yaw, sx, sy, height,
+    strength) as its footprint stretched away from the lamp to where its top's shadow falls,
+    blurred by the penumbra of a lamp of ``radius_m`` (wider for taller casters)."""
+    h, w = shape
+    lx, ly, lz = lamp[:3]
+    mask = np.zeros((h, w), np.float32)
+    wide = np.zeros((h, w), np.float32)
+    for x, y, yaw, sx, sy, hz, strength in casters:
+        k = hz / max(lz - hz, 0.05)                    # top's shadow: k x (object - lamp) further
+        dx, dy = (x - lx) * k, (y - ly) * k
+        box = cv2.boxPoints((((x - origin[0]) / m_per_px, (y - origin[1]) / m_per_px),
+                             (sx / m_per_px, sy / m_per_px), math.degrees(yaw)))
+        poly = np.concatenate([box, box + [dx / m_per_px, dy / m_per_px]])
+        hull = cv2.convexHull(np.round(poly * 4).astype(np.int32))
+        target = wide if hz > 0.3 else mask
+        cv2.fillConvexPoly(target, hull, float(strength), lineType=cv2.LINE_AA, shift=2)
+    near = cv2.GaussianBlur(mask, (0, 0), max(0.6, 0.02 / m_per_px))
+    far = cv2.GaussianBlur(wide, (0, 0), max(1.0, radius_m * 0.5 / m_per_px))
+    return np.clip(np.maximum(near, far), 0.0, 1.0)
+
+
+def floor_light(bounds, lamp_xyzb: np.ndarray, casters, p: RoomLighting, m_per_px: float = 0.02) -> np.ndarray:
+    """The floor's light map over ``bounds`` (rows along y), scaled so its brightest point is
+    ``peak`` (the plane renderer allows up to 1.27)."""
+    x0, y0, x1, y1 = bounds
+    w, h = int(round((x1 - x0) / m_per_px)), int(round((y1 - y0) / m_per_px))
+    xs = x0 + (np.arange(w, dtype=np.float32) + 0.5) * m_per_px
+    ys = y0 + (np.arange(h, dtype=np.float32) + 0.5) * m_per_px
+    direct = np.zeros((h, w), np.float32)
+    for lamp in lamp_xyzb:
+        r2 = (xs[None, :] - lamp[0]) ** 2 + (ys[:, None] - lamp[1]) ** 2 + lamp[2] ** 2
+        e = np.float32(lamp[3] * lamp[2] ** 2) * lamp[2] / r2 ** 1.5     # cos / r^2, 1 under it
+        shadow = _shadow_mask((h, w), (x0, y0), m_per_px, lamp, casters, p.lamp_radius_m)
+        direct += e * (1.0 - p.shadow_strength * shadow)
+    direct /= max(float(direct.mean()), 1e-6)
+    # indirect light is shadowed only right under things (contact shadows)
+    contact = _shadow_mask((h, w), (x0, y0), m_per_px, (0.0, 0.0, 1e6), casters, 0.05)
+    lm = p.ambient * (1.0 - 0.5 * contact) + (1.0 - p.ambient) * direct
+    return (lm * np.float32(p.peak / max(float(lm.max()), 1e-6))).astype(np.float32)
+
+
+def floor_highlights(cam: PinholeCamera, T_world_optical: np.ndarray, lamp_xyzb: np.ndarray,
+                     strength: float, shininess: float, step: int = 4) -> np.ndarray | None:
+    """Specular highlights of the lamps on a glossy floor (z = 0) as an HxWx3 float32 image to
+    add to the floor's pixels (0-255 scale), or None for a matte floor."""
+    if strength <= 0 or len(lamp_xyzb) == 0:
+        return None
+    H, W = cam.height, cam.width
+    us = np.arange(0, W, step, dtype=np.float32) + (step - 1) / 2
+    vs = np.arange(0, H, step, dtype=np.float32) + (step - 1) / 2
+    R, C = T_world_optical[:3, :3], T_world_optical[:3, 3]
+    rays = np.stack(np.broadcast_arrays((us[None, :] - cam.cx) / cam.fx, (vs[:, None] - cam.cy) / cam.fy,
+                                        np.float32(1.0)), -1) @ R.T.astype(np.float32)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = -C[2] / rays[..., 2]
+    P = C + rays * np.where(t > 0, t, np.nan)[..., None]
+    view = C - P
+    view /= np.linalg.norm(view, axis=-1, keepdims=True)
+    spec = np.zeros(t.shape, np.float32)
+    for lx, ly, lz, b in lamp_xyzb:
+        to_l = np.array([lx, ly, lz], np.float32) - P
+        d2 = (to_l ** 2).sum(-1)
+        hv = to_l / np.sqrt(d2)[..., None] + view
+        nh = hv[..., 2] / np.linalg.norm(hv, axis=-1)
+        spec += np.float32(b * lz * lz) * np.clip(nh, 0, 1) ** np.float32(shininess) / d2
+    spec = np.nan_to_num(spec) * np.float32(255.0 * strength)
+    up = cv2.resize(spec, (W, H), interpolation=cv2.INTER_LINEAR)
+    return up[..., None] * LAMP_COLOUR
