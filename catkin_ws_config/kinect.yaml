@@ -87,4 +87,4 @@ kinect:
       varnished: [0.8, 0.35]
       glazed: [0.7, 0.5]
       glossy: [0.7, 0.6]
-      metal: [0.15, 0.95]
+      metal: [0.1, 0.97]

@@ -14,6 +14,7 @@
   <arg name="lockstep_wait_for" default="" doc="in lockstep, wait for a message on this topic before each frame (e.g. cmd_vel)"/>
   <arg name="gui" default="false" doc="start rviz with rviz/sim.rviz"/>
   <arg name="cmd_vel" default="cmd_vel" doc="velocity command topic (e.g. mobile_base/commands/velocity)"/>
+  <arg name="ideal_camera" default="" doc="true: the ideal camera, false: the realistic Kinect; empty = catkin_ws_config/kinect.yaml's realism"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find sos_bringup)/urdf/turtlebot2_kinect.urdf"/>
@@ -30,6 +31,7 @@
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="lockstep_wait_for" value="$(arg lockstep_wait_for)"/>
+    <param if="$(eval ideal_camera != '')" name="camera/ideal" value="$(arg ideal_camera)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
   </node>
 

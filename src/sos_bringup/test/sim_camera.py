@@ -1,9 +1,15 @@
 #!/usr/bin/env python3
-"""rostest: camera topics agree with tf + camera_info; far objects have colour but no depth."""
+"""rostest: camera topics agree with tf + camera_info; far objects have colour but no depth.
+
+With ``~realistic`` (sim_camera_realistic.test) the simulator runs the realistic Kinect:
+camera_info.D is the lens' distortion from kinect.yaml, and objects appear where K and D
+project them (cv2.projectPoints, as image_geometry does), not where the pinhole would.
+"""
 import threading
 import time
 import unittest
 
+import cv2
 import numpy as np
 import rospy
 import rostest
@@ -12,6 +18,7 @@ from sensor_msgs.msg import CameraInfo, Image, PointCloud2
 
 from sos_msgs.msg import GroundTruthObjectArray
 from sos_py.common.camera import PinholeCamera, kinect
+from sos_py.sim.camera_model import KinectRealism
 from sos_py.sim.sensor import KinectModel
 
 
@@ -78,6 +85,10 @@ class SimCamera(unittest.TestCase):
         self.assertEqual(rgb_m.encoding, "rgb8")
         self.assertEqual(depth_m.encoding, "32FC1")
         self.assertEqual(rgb_m.header.frame_id, "camera_rgb_optical_frame")
+        realistic = rospy.get_param("~realistic", False)
+        D = np.array(info.D, float)
+        self.assertEqual(info.distortion_model, "plumb_bob")
+        np.testing.assert_allclose(D, KinectRealism.from_yaml().distortion if realistic else np.zeros(5))
         cam = PinholeCamera(info.width, info.height, info.K[0], info.K[4], info.K[2], info.K[5])
         tr = self.tf.lookup_transform("camera_rgb_optical_frame", "odom", rgb_m.header.stamp,
                                       rospy.Duration(10.0))
@@ -91,22 +102,31 @@ class SimCamera(unittest.TestCase):
         d = objs["dice"]
         centre = np.array([d.pose.position.x, d.pose.position.y, d.size.z / 2])
         p = R @ centre + t  # world = odom at start, and the robot has not moved
-        u, v = cam.project(p[None])[0]
+        u, v = cv2.projectPoints(p[None], np.zeros(3), np.zeros(3), np.array(info.K).reshape(3, 3),
+                                 D)[0].reshape(2)
+        if realistic:   # the lens moves the dice off its pinhole projection, by more than the tolerance
+            self.assertGreater(np.hypot(*(cam.project(p[None])[0] - (u, v))), 2.5)
         vs, us = np.nonzero(seg == d.id)
         self.assertGreater(len(us), 50)
         self.assertLess(abs(us.mean() - u), 2.0)
         self.assertLess(abs(vs.mean() - v), 2.0)
         ui, vi = int(round(u)), int(round(v))
         white = np.median(rgb[seg == d.id], axis=0)
-        self.assertGreater(white.min(), 140, f"dice pixels {white} are not white")
-        self.assertAlmostEqual(float(depth[vi, ui]), p[2] - d.size.x / 2 * np.cos(0.17), delta=0.03)
+        if realistic:   # auto exposure decides how bright: neutral grey, not dark
+            self.assertGreater(white.min(), 40, f"dice pixels {white} are dark")
+            self.assertLess(white.max() - white.min(), 0.15 * white.mean(), f"dice pixels {white} are not grey")
+        else:
+            self.assertGreater(white.min(), 140, f"dice pixels {white} are not white")
+        face = depth[vi - 2:vi + 3, ui - 2:ui + 3]   # the front face: noise and holes aside
+        self.assertAlmostEqual(float(np.nanmedian(face)), p[2] - d.size.x / 2 * np.cos(0.17), delta=0.03)
         # soda can 6 m ahead: red in RGB, no depth
         c = objs["soda_can"]
         m = seg == c.id
         self.assertGreater(m.sum(), 10)
         self.assertTrue(np.isnan(depth[m]).all())
         col = rgb[m].astype(int)
-        self.assertGreater((col[:, 0] - col[:, 2]).mean(), 40)
+        # red; the realistic camera's exposure for the room, blur and noise leave less of it at 6 m
+        self.assertGreater((col[:, 0] - col[:, 2]).mean(), 15 if realistic else 40, "the can is not red")
         # Kinect limits everywhere
         fin = depth[np.isfinite(depth)]
         km = KinectModel.from_yaml()

@@ -22,6 +22,7 @@ import cv2
 import numpy as np
 
 from sos_py.near.tools import ToolError
+from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
 
 from .baseline import CPP_METHOD, cpp_status, run_depth_baseline
 from .evaluate import score_frame
@@ -89,14 +90,15 @@ def add_small_objects(arena, n: int, rng: np.random.Generator):
     return arena
 
 
-def make_pairs(seed: int, n_pairs: int, baseline: float, extra_small: int = 0):
-    """Yield (frame1, frame2, odom1, odom2, truth objects, T_base_optical) for one arena."""
+def make_pairs(seed: int, n_pairs: int, baseline: float, extra_small: int = 0, sensor=None):
+    """Yield (frame1, frame2, odom1, odom2, truth objects, T_base_optical) for one arena;
+    ``sensor`` (sim.camera_model.KinectRealism) picks the camera, None: kinect.yaml's."""
     from sos_py.sim.arena import generate_arena
     from sos_py.sim.kinematics import circle_hits
     from sos_py.sim.world import World
 
     arena = add_small_objects(generate_arena(seed), extra_small, np.random.default_rng(500 + seed))
-    world = World(arena, seed=seed)
+    world = World(arena, seed=seed, sensor=sensor)
     try:
         rng = np.random.default_rng(1000 + seed)
         obstacles = arena.obstacles()
@@ -258,8 +260,10 @@ def main(argv: list[str]) -> int:
                     help="depth baseline: the C++ near library's sos_clusters (cpp), its Python "
                     "fallback, or cpp when built (auto, default)")
     ap.add_argument("--json", required=True, help="output JSON")
+    add_camera_argument(ap)
     a = ap.parse_args(argv)
     try:
+        sensor = KinectRealism.from_yaml(camera_choice(a.camera))
         seeds = parse_seeds(a.seeds)
         params = FloorParams.load(a.params)
         if a.set:
@@ -304,7 +308,7 @@ def main(argv: list[str]) -> int:
     ref = reference_slic_ms()
     t_start = time.time()
     for seed in seeds:
-        for f1, f2, o1, o2, truth, T_bo in make_pairs(seed, a.pairs, a.baseline, a.extra_small):
+        for f1, f2, o1, o2, truth, T_bo in make_pairs(seed, a.pairs, a.baseline, a.extra_small, sensor):
             T1, T2 = _pose(*o1) @ T_bo, _pose(*o2) @ T_bo
             T_c2_c1 = np.linalg.inv(T2) @ T1
             txy = truth_base_xy(f2, truth)
@@ -333,6 +337,7 @@ def main(argv: list[str]) -> int:
     out = {"command": "sos bench segmentation " + " ".join(argv), "seeds": seeds, "pairs_per_seed": a.pairs,
            "baseline_m": a.baseline, "extra_small_objects": a.extra_small, "reference_slic_640x480_10it_ms": ref,
            "timing": "CPU thread time of one segmentation (one core, cv2 single-threaded)",
+           "camera": "realistic" if sensor.enabled else "ideal",
            "floor": {}, "depth_baseline": None}
     for name in configs:
         s = summarize(rows[name], frames[name])

@@ -40,13 +40,13 @@ def parse_list(text: str, kind=int) -> list:
 
 
 def _one(job):
-    seed, trial, strategy, queries, budget_m, far_model, perception = job
+    seed, trial, strategy, queries, budget_m, far_model, perception, camera = job
     from .demo import run_trial
     try:
         for attempt in range(6):
             try:
                 rep = run_trial(seed, queries, strategy, None, trial, budget_m, None, far_model, bag=False,
-                                picture=False, log=lambda s: None, perception=perception)
+                                picture=False, log=lambda s: None, perception=perception, camera=camera)
                 break
             except ValueError as e:
                 # a parameter file edited ahead of its code (a tree under work): wait, retry
@@ -119,6 +119,8 @@ def main(argv: list[str]) -> int:
                    help="evaluation only: far perception from ground truth (true_blobs: every object "
                         "in view is a blob; true_ids: and its EP is its identity)")
     p.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
+    from sos_py.sim.camera_model import add_camera_argument
+    add_camera_argument(p)
     p.add_argument("--json", required=True, help="output JSON (a .md table is written beside it)")
     p.add_argument("--merge", nargs="*", default=None,
                    help="no missions: summarize the trials of these earlier --json files into --json")
@@ -160,8 +162,8 @@ def main(argv: list[str]) -> int:
     except ModelMissing as e:
         print(f"sos bench mission: {e}", file=sys.stderr)
         return 2
-    jobs = [(s, t, st, queries, a.budget_m, a.far_model, a.perception) for st in strategies for s in seeds
-            for t in range(a.trials)]
+    jobs = [(s, t, st, queries, a.budget_m, a.far_model, a.perception, a.camera) for st in strategies
+            for s in seeds for t in range(a.trials)]
     t0 = time.time()
     trials = []
     print(f"bench mission: {len(jobs)} missions ({len(strategies)} strategies x {len(seeds)} seeds x "
@@ -179,8 +181,10 @@ def main(argv: list[str]) -> int:
                       f"{r['false_claims']} false, {r['path_length_m']:.1f} m, wall {r['wall_s']:.0f} s",
                       flush=True)
     summary = summarize(trials, strategies)
+    from sos_py.sim.camera_model import KinectRealism, camera_choice
     out = {"seeds": seeds, "trials_per_seed": a.trials, "strategies": strategies, "queries": queries,
            "perception": a.perception,
+           "camera": "realistic" if KinectRealism.from_yaml(camera_choice(a.camera)).enabled else "ideal",
            "summary": summary, "paper": PAPER, "wall_s_total": round(time.time() - t0, 1), "trials": trials}
     path = Path(a.json)
     path.parent.mkdir(parents=True, exist_ok=True)

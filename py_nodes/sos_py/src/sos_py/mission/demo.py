@@ -46,10 +46,12 @@ def _blob_dict(b, tr, truth) -> dict:
 def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
               trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
               far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
-              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera") -> dict:
+              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera",
+              camera: str | None = None) -> dict:
     """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
     robot's start pose (same layout), as the benchmark asks. ``perception`` other than "camera"
-    replaces far perception by ground truth (evaluation only: simports.SimConfig)."""
+    replaces far perception by ground truth (evaluation only: simports.SimConfig). ``camera``:
+    the simulated Kinect, 'ideal', 'realistic' or None (kinect.yaml's realism)."""
     import numpy as np
 
     from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena
@@ -80,7 +82,9 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
     from sos_py.sim.kinematics import OdomNoise
     # the simulator node's odometry error (config/sim.yaml): the same robot in both
     odom = read_yaml(workspace_root() / "py_nodes" / "sos_py" / "config" / "sim.yaml").get("odom", {})
-    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**odom))
+    from sos_py.sim.camera_model import KinectRealism, camera_choice
+    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**odom),
+                  sensor=KinectRealism.from_yaml(camera_choice(camera)))
     vops, vop_src = load_vops(queries)
     interim = [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
     rec = None
@@ -138,7 +142,8 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
             f["x"], f["y"] = float(p[0]), float(p[1])
     summary = score(found, truth, queries)
     g = ports.grid()
-    rep = {"strategy": strategy, "seed": seed, "trial": trial, "perception": perception, "queries": queries,
+    rep = {"strategy": strategy, "seed": seed, "trial": trial, "perception": perception,
+           "camera": "realistic" if world.sensor.enabled else "ideal", "queries": queries,
            "status": res.status,
            "message": res.message, "found": found, **summary,
            "path_length_m": round(res.path_length_m, 3), "sim_s": round(res.sim_s, 2),
@@ -184,6 +189,8 @@ def _parser():
     p.add_argument("--objects", type=int, default=20, help="objects in the arena (default 20)")
     p.add_argument("--far-model", default=None, help="far GMM model file (default from far.yaml)")
     p.add_argument("--no-bag", action="store_true", help="do not write mission.bag")
+    from sos_py.sim.camera_model import add_camera_argument
+    add_camera_argument(p)
     return p
 
 
@@ -215,7 +222,7 @@ def main(argv: list[str]) -> int:
     try:
         rep = run_trial(args.seed, queries, args.strategy, out, args.trial, args.budget_m, args.budget_s,
                         args.far_model, args.objects, bag=not args.no_bag, cancel_hook=hook,
-                        log=lambda s: print(s, flush=True))
+                        log=lambda s: print(s, flush=True), camera=args.camera)
     except (MissionInputError, ModelMissing, PortError, ValueError) as e:
         print(f"sos demo: {e}", file=sys.stderr)
         return 2

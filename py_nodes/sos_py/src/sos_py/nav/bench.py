@@ -96,11 +96,11 @@ def _free_poses(arena, rng, n: int, clearance: float = 0.6):
 
 
 def bench_mapping(tool, seed: int, n_poses: int, headings: int, resolution: float,
-                  max_range: float, out_dir: Path) -> dict:
+                  max_range: float, out_dir: Path, sensor=None) -> dict:
     from sos_py.sim.arena import generate_arena
     from sos_py.sim.world import World
     arena = generate_arena(seed)
-    world = World(arena, seed=seed)
+    world = World(arena, seed=seed, sensor=sensor)
     try:
         rng = np.random.default_rng(seed)
         scans = []
@@ -159,12 +159,12 @@ def drive_in_sim(world, nav: Navigator, server: MapServer, goal, t: float = 0.0,
 
 
 def bench_exploration(tool, max_distance: float, max_time: float, resolution: float,
-                      max_range: float, camera_scale: float, seed: int = 0) -> dict:
+                      max_range: float, camera_scale: float, seed: int = 0, sensor=None) -> dict:
     from sos_py.common.camera import kinect
     from sos_py.sim.arena import empty_arena
     from sos_py.sim.world import World
     arena = empty_arena()
-    world = World(arena, camera=kinect().scaled(camera_scale), seed=seed)
+    world = World(arena, camera=kinect().scaled(camera_scale), seed=seed, sensor=sensor)
     params = NavigatorParams()
     nav = Navigator(params)
     explorer = Explorer(FrontierParams(robot_radius=params.plan.lethal_radius),
@@ -243,7 +243,10 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--camera-scale", type=float, default=0.5,
                     help="image scale during exploration (0.5 = 320 x 240, for speed)")
     ap.add_argument("--skip-exploration", action="store_true")
+    from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
+    add_camera_argument(ap)
     args = ap.parse_args(argv)
+    sensor = KinectRealism.from_yaml(camera_choice(args.camera))
     try:
         tool = find_tool(args.tool)
     except FileNotFoundError as e:
@@ -257,13 +260,13 @@ def main(argv: list[str]) -> int:
     except (RuntimeError, OSError):
         pass
     try:
-        result = {"tool": str(tool),
+        result = {"tool": str(tool), "camera": "realistic" if sensor.enabled else "ideal",
                   "mapping": bench_mapping(tool, args.seed, args.poses, args.headings,
-                                           args.resolution, args.max_range, out_root)}
+                                           args.resolution, args.max_range, out_root, sensor)}
         if not args.skip_exploration:
             result["exploration"] = bench_exploration(tool, args.explore_distance, args.explore_time,
                                                       args.resolution, args.max_range,
-                                                      args.camera_scale)
+                                                      args.camera_scale, sensor=sensor)
     except RuntimeError as e:
         print(f"sos bench mapping: {e}", file=sys.stderr)
         return 1

@@ -35,6 +35,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--n-objects", type=int, default=20)
     ap.add_argument("--json", help="write the figures to this JSON file")
     ap.add_argument("--all-cores", action="store_true", help="do not pin to one core")
+    from .camera_model import KinectRealism, add_camera_argument, camera_choice
+    add_camera_argument(ap)
     args = ap.parse_args(argv)
     if args.frames < 5:
         print("sos bench sim: --frames must be >= 5", file=sys.stderr)
@@ -54,10 +56,10 @@ def main(argv: list[str]) -> int:
     except ValueError as e:
         print(f"sos bench sim: {e}", file=sys.stderr)
         return 2
-    world = World(arena, seed=args.seed)
+    world = World(arena, seed=args.seed, sensor=KinectRealism.from_yaml(camera_choice(args.camera)))
     t_init = time.perf_counter() - t0
     world.render()  # warm up (texture upload, caches)
-    render_s, convert_s = [], []
+    render_s, convert_s, sensor_ms = [], [], []
     n_bytes = 0
     t_loop = time.perf_counter()
     cpu0 = time.process_time()
@@ -73,6 +75,7 @@ def main(argv: list[str]) -> int:
         tc = time.perf_counter()
         render_s.append(tb - ta)
         convert_s.append(tc - tb)
+        sensor_ms.append(world.sensor_ms)
     wall = time.perf_counter() - t_loop
     cpu = time.process_time() - cpu0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -90,6 +93,10 @@ def main(argv: list[str]) -> int:
         "cpu_ms_per_frame": 1000 * cpu / args.frames,
         "render_ms_mean": 1000 * float(np.mean(render_s)),
         "render_ms_p95": 1000 * float(np.percentile(render_s, 95)),
+        "camera": "realistic" if world.sensor.enabled else "ideal",
+        # CPU thread time of the realistic camera's step alone (0 for the ideal camera)
+        "kinect_model_ms_mean": float(np.mean(sensor_ms)),
+        "kinect_model_ms_p95": float(np.percentile(sensor_ms, 95)),
         "convert_ms_mean": 1000 * float(np.mean(convert_s)),
         "bytes_per_frame": n_bytes,
         "world_init_s": t_init,
@@ -105,6 +112,8 @@ def main(argv: list[str]) -> int:
           f"{'one core' if res['one_core'] else 'all cores'}; target 10)")
     print(f"  {res['fps_cpu_time']:.1f} frames per CPU second ({res['cpu_ms_per_frame']:.0f} ms "
           f"CPU/frame: the rate on an unshared core)")
+    print(f"  camera {res['camera']}: its model {res['kinect_model_ms_mean']:.1f} ms CPU/frame "
+          f"(p95 {res['kinect_model_ms_p95']:.1f}) of the render")
     print(f"  render {res['render_ms_mean']:.1f} ms (p95 {res['render_ms_p95']:.1f}), "
           f"message buffers {res['convert_ms_mean']:.1f} ms, "
           f"{n_bytes / 1e6:.1f} MB/frame")

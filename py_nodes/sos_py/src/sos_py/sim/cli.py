@@ -17,6 +17,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from .camera_model import KinectRealism, add_camera_argument, camera_choice
+
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="./sos sim", description=__doc__.split("\n")[0])
@@ -29,6 +31,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--target", help="class or id of the object to look at (default: first query)")
     ap.add_argument("--distance", type=float, default=5.0, help="camera-to-object distance, m")
     ap.add_argument("--out", required=True, help="output folder")
+    add_camera_argument(ap)
     return ap
 
 
@@ -74,7 +77,7 @@ def main(argv: list[str]) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     arena.save(out / "arena.json")
-    world = World(arena)
+    world = World(arena, sensor=KinectRealism.from_yaml(camera_choice(args.camera)))
     truth = world.object_truth()
     if not truth:
         print("sos sim: the arena has no objects to look at", file=sys.stderr)

@@ -42,12 +42,13 @@ def correlated_normal(shape: tuple[int, int], sigma_xy, coarse: int = 1) -> np.n
 
 
 def fixed_pattern(shape: tuple[int, int], p: DepthParams, seed: int) -> np.ndarray:
-    """The sensor's own smooth disparity error (px), the same in every frame of one device."""
+    """The sensor's own smooth disparity error (px), the same in every frame of one device
+    (its features ``fixed_pattern_scale_px`` wide at 640 columns, as wide in the view at others)."""
     H, W = shape
     if p.fixed_pattern_px <= 0:
         return np.zeros(shape, np.float32)
     rng = np.random.default_rng(seed)
-    s = p.fixed_pattern_scale_px
+    s = p.fixed_pattern_scale_px * W / 640.0
     g = rng.standard_normal((int(H / s) + 3, int(W / s) + 3)).astype(np.float32)
     f = cv2.resize(g, (W, H), interpolation=cv2.INTER_CUBIC)
     f -= f.mean()
@@ -69,7 +70,9 @@ def disparity_depth(inv_z: np.ndarray, p: DepthParams, fixed: np.ndarray | None)
     fb = np.float32(p.disparity_focal_px * p.baseline_m)
     d = inv_z * fb
     if p.disparity_noise_px > 0:
-        d += correlated_normal(inv_z.shape, p.noise_correlation_px, coarse=2) * np.float32(p.disparity_noise_px)
+        px = inv_z.shape[1] / 640.0   # the correlation is given in pixels at 640 columns
+        d += correlated_normal(inv_z.shape, [c * px for c in p.noise_correlation_px], coarse=2) * \
+            np.float32(p.disparity_noise_px)
     if fixed is not None:
         d += fixed
     q = np.float32(p.subpixel)
@@ -171,7 +174,8 @@ def kinect_depth(z: np.ndarray, rgb: np.ndarray, seg: np.ndarray, materials: dic
     device's depth has about half the RGB's lateral resolution, Khoshelham & Elberink 2012)."""
     inv_z = inverse_depth(z)
     out = disparity_depth(inv_z, p, fixed)
-    np.putmask(out, ~((z >= depth_min) & (z <= depth_max)), np.float32(np.nan))
+    # the device searches a limited disparity range: the limits apply to what it measures
+    np.putmask(out, ~((out >= depth_min) & (out <= depth_max)), np.float32(np.nan))
     half = [np.ascontiguousarray(a[::2, ::2]) for a in (z, inv_z, rgb, seg)]
     lost = lost_returns(*half, materials, cam.scaled(0.5), p)
     lost = cv2.resize(lost.view(np.uint8), (z.shape[1], z.shape[0]), interpolation=cv2.INTER_NEAREST)

@@ -120,7 +120,7 @@ class KinectCamera:
         out, raw_means, out_mean = cm.expose(img, gain, cm.site_map(state.wb, (H, W), p.bayer), p,
                                              state.analog_gain())
         depth = gather(depth_pin, idx)
-        left, top, right, bottom = self.r.depth.border_px
+        left, top, right, bottom = (int(round(b * W / 640.0)) for b in self.r.depth.border_px)
         depth[:top], depth[H - bottom:], depth[:, :left], depth[:, W - right:] = np.nan, np.nan, np.nan, np.nan
         self.state = self.ae.update(state, out_mean, raw_means, stamp, self.min_dt, rng)
         return SensorFrame(out, depth, gather(z, idx), gather(seg, idx), state)

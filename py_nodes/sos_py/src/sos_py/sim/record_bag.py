@@ -61,11 +61,12 @@ def _check(name, value, lo, hi):
 
 def record(path, seed: int = 1, frames: int = 9, frame_dt: float = 0.5, rate: float = 10.0,
            speed: float = 0.3, start: tuple | None = None, noise_seed: int = 0,
-           compression: str = "none", arena=None) -> Recording:
+           compression: str = "none", arena=None, camera: str | None = None) -> Recording:
     """Drive straight and write the bag to ``path``; returns what was written.
 
     ``start`` (x, y, yaw in the world frame) teleports the robot first (odometry restarts
-    there, so odom = world as in the simulator). ValueError on bad arguments.
+    there, so odom = world as in the simulator). ``camera`` is 'ideal', 'realistic' or None
+    (kinect.yaml's realism). ValueError on bad arguments.
     """
     import rosbag
     from rosgraph_msgs.msg import Clock
@@ -74,6 +75,7 @@ def record(path, seed: int = 1, frames: int = 9, frame_dt: float = 0.5, rate: fl
     from sos_py.common.config import workspace_root
     from sos_py.sim import ros_convert as rc
     from sos_py.sim.arena import generate_arena
+    from sos_py.sim.camera_model import KinectRealism, camera_choice
     from sos_py.sim.urdf import link_transform
     from sos_py.sim.world import World
 
@@ -90,7 +92,8 @@ def record(path, seed: int = 1, frames: int = 9, frame_dt: float = 0.5, rate: fl
     wall0 = time.monotonic()
     F = rc.FRAMES
     dt = 1.0 / rate
-    world = World(arena if arena is not None else generate_arena(seed), seed=noise_seed)
+    world = World(arena if arena is not None else generate_arena(seed), seed=noise_seed,
+                  sensor=KinectRealism.from_yaml(camera_choice(camera)))
     try:
         if start is not None:
             world.set_robot_pose(*start)
@@ -136,7 +139,7 @@ def record(path, seed: int = 1, frames: int = 9, frame_dt: float = 0.5, rate: fl
                 write("gt_odom", rc.odometry(world.robot_pose(), r.v, r.w, F["world"], F["base"], t), t)
                 if k % every == 0:
                     f = world.render()
-                    info = rc.camera_info(world.camera, F["camera"], t)
+                    info = rc.camera_info(world.camera, F["camera"], t, f.distortion)
                     write("rgb_info", info, t)
                     write("depth_info", info, t)
                     write("depth", rc.image(f.depth, "32FC1", F["camera"], t), t)
@@ -170,10 +173,12 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--start", type=_start, default=None, help="x,y,yaw_deg start pose (default: the arena's)")
     ap.add_argument("--noise-seed", type=int, default=0, help="seed of image, depth and odometry noise")
     ap.add_argument("--compression", choices=COMPRESSIONS, default="none")
+    from sos_py.sim.camera_model import add_camera_argument
+    add_camera_argument(ap)
     a = ap.parse_args(argv)
     try:
         rec = record(a.out, a.seed, a.frames, a.frame_dt, a.rate, a.speed, a.start, a.noise_seed,
-                     a.compression)
+                     a.compression, camera=a.camera)
     except (ValueError, OSError, RuntimeError) as e:
         print(f"record_bag: {e}", file=sys.stderr)
         return 2

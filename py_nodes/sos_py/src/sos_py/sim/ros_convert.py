@@ -40,13 +40,17 @@ def rpy_quat(r: float, p: float, y: float) -> tuple[float, float, float, float]:
             cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
 
 
-def camera_info(cam: PinholeCamera, frame_id: str, t: genpy.Time) -> CameraInfo:
+def camera_info(cam: PinholeCamera, frame_id: str, t: genpy.Time, D=None) -> CameraInfo:
+    """The openni driver's camera_info: plumb_bob with the lens' ``D`` (zeros when None, the
+    ideal camera) and K = P of the pinhole (the images are not rectified)."""
     info = CameraInfo()
     info.header.stamp = t
     info.header.frame_id = frame_id
     info.width, info.height = cam.width, cam.height
     info.distortion_model = "plumb_bob"
-    info.D = [0.0] * 5
+    info.D = [0.0] * 5 if D is None else [float(v) for v in D]
+    if len(info.D) != 5:
+        raise ValueError(f"plumb_bob wants 5 distortion coefficients, got {len(info.D)}")
     info.K = [cam.fx, 0.0, cam.cx, 0.0, cam.fy, cam.cy, 0.0, 0.0, 1.0]
     info.R = [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0]
     info.P = [cam.fx, 0.0, cam.cx, 0.0, 0.0, cam.fy, cam.cy, 0.0, 0.0, 0.0, 1.0, 0.0]

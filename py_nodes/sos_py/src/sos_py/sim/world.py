@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import dataclass
 
 import cv2
@@ -145,6 +146,7 @@ class World:
         self.sensor = sensor if sensor is not None else KinectRealism.from_yaml()
         self.seed = int(seed)
         self._kinect_cams: dict = {}
+        self.sensor_ms = 0.0     # CPU ms the realistic camera took on the last frame
         self._lighting = None
         if self.sensor.enabled:   # rooms lit like rooms go with the realistic camera
             from . import lighting
@@ -403,9 +405,12 @@ class World:
             if motion is None:
                 motion = (CameraMotion.of_base(*self._vel, self.T_base_optical)
                           if T_world_optical is None else CameraMotion())
+            t0 = time.thread_time()
             sf = self._kinect_camera(cam).process(rgb, z, seg, self.time, motion, self._materials())
+            self.sensor_ms = 1000.0 * (time.thread_time() - t0)
             return Frame(sf.rgb, sf.depth, sf.true_depth, sf.seg, cam, T, self.T_world_base(),
                          self.time, tuple(float(v) for v in self.sensor.D))
+        self.sensor_ms = 0.0
         if noise and self.rgb_noise > 0:
             rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape), dtype=cv2.CV_8U)
         depth = sensor.kinect_depth(z, self.kinect, self.rng) if noise else np.where(
@@ -500,17 +505,20 @@ def _mesh_assets(key: str, parts, seed: int):
 
 
 # ---- training views ----------------------------------------------------------------------
-_STAGES: dict[str, World] = {}
+_STAGES: dict[tuple, World] = {}
 STAGE_MAX_DISTANCE = 14.0  # m; the camera must stay inside the stage room
 
 
-def _stage(floor_type: str) -> World:
-    """An empty 30 x 30 m room per floor type, reused by every render_object_view call."""
-    if floor_type not in _STAGES:
+def _stage(floor_type: str, realistic: bool | None = None) -> World:
+    """An empty 30 x 30 m room per floor type and camera (``realistic`` None: kinect.yaml's
+    realism), reused by every render_object_view call."""
+    sensor = KinectRealism.from_yaml(realistic)
+    key = (floor_type, sensor.enabled)
+    if key not in _STAGES:
         from .arena import empty_arena
-        _STAGES[floor_type] = World(empty_arena(room=(30.0, 30.0), origin=(-15.0, -15.0),
-                                                floor_type=floor_type), seed=0)
-    return _STAGES[floor_type]
+        _STAGES[key] = World(empty_arena(room=(30.0, 30.0), origin=(-15.0, -15.0),
+                                         floor_type=floor_type), seed=0, sensor=sensor)
+    return _STAGES[key]
 
 
 def camera_pose_looking(target, distance: float, azimuth: float, height: float,
@@ -529,11 +537,13 @@ def camera_pose_looking(target, distance: float, azimuth: float, height: float,
 def render_object_view(class_name: str, distance: float, azimuth_deg: float,
                        camera_height: float | None = None, tilt_deg: float | None = None,
                        yaw_deg: float = 0.0, resolution=(640, 480), look_at: bool = False,
-                       floor_type: str | None = None, noise: bool = True) -> Frame:
+                       floor_type: str | None = None, noise: bool = True,
+                       realistic: bool | None = None) -> Frame:
     """One object alone on the floor seen from ``distance`` m (horizontal, camera to object
     centre) at ``azimuth_deg`` in the *object* frame (0 = facing its front/label, 90 = its +y
     side). The camera is at ``camera_height`` (default the mast) with the robot's tilt, or aimed
-    at the object when ``look_at``. The object's id in ``Frame.seg`` is 1.
+    at the object when ``look_at``. The object's id in ``Frame.seg`` is 1. ``realistic``
+    chooses the camera (None: kinect.yaml's realism); the realistic one is static here.
     """
     cls = get_class(class_name)
     if not (math.isfinite(distance) and 0 < distance <= STAGE_MAX_DISTANCE):
@@ -541,7 +551,7 @@ def render_object_view(class_name: str, distance: float, azimuth_deg: float,
     if floor_type is not None and floor_type not in textures.FLOOR_TYPES:
         raise ValueError(f"unknown floor type '{floor_type}'; known: "
                          f"{', '.join(textures.FLOOR_TYPES)}")
-    st = _stage(floor_type or "wood")
+    st = _stage(floor_type or "wood", realistic)
     for oid in list(st._objects):
         st.remove_object(oid)
     yaw = math.radians(yaw_deg)
