@@ -29,7 +29,7 @@ kinect:
   rgb:
     bayer: GRBG             # colour filter array, rows "G R G R / B G B G" [FN]; demosaiced on the
                             # host, bilinear as libfreenect does (cv2 Bayer -> RGB)
-    lens_blur_px: 0.5       # px, Gaussian sigma of the lens; [real]: bottle/carpet edges rise in 1-2 px
+    lens_blur_px: 0.3       # px, Gaussian sigma of the lens; [real]: bottle/carpet edges rise in 1-2 px
     vignetting: 0.5         # fraction of the cos^4 fall-off left after the lens' correction:
                             # corners at 0.70 of the centre [assumed]
     sensitivity: [1.0, 1.0, 0.32]  # raw R G B response to indoor light relative to G: white balance
@@ -79,8 +79,9 @@ kinect:
     specular_cos: 0.985     # |cos| of the view-normal angle above which a glossy surface saturates
                             # the IR camera (no depth) [assumed]
     hole_blob_px: 1.5       # px, size of the blobs holes come in [real: 26 of 55 holes <= 4 px]
-    border_px: [17, 16, 30, 16]  # px without depth at the left, top, right, bottom edges of the
-                            # registered image (the IR camera's smaller view) [real]
+    border_px: [26, 20, 34, 17]  # px without depth at the left, top, right, bottom edges of the
+                            # registered image (the IR camera's smaller view); [real]: where half
+                            # of a line has depth (its ragged edge starts at 17 16 21 16)
     materials:              # IR [albedo, gloss] by surface: floors (textures.FLOOR_MATERIAL),
                             # object classes (objects.py material), walls and furniture [assumed]
       matte: [1.0, 0.0]

@@ -35,6 +35,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--n-objects", type=int, default=20)
     ap.add_argument("--json", help="write the figures to this JSON file")
     ap.add_argument("--all-cores", action="store_true", help="do not pin to one core")
+    ap.add_argument("--still", action="store_true", help="the robot stands still (no motion blur)")
     from .camera_model import KinectRealism, add_camera_argument, camera_choice
     add_camera_argument(ap)
     args = ap.parse_args(argv)
@@ -65,7 +66,7 @@ def main(argv: list[str]) -> int:
     cpu0 = time.process_time()
     for k in range(args.frames):
         # drive a slow curve so the views change like a search does
-        world.step(0.3, 0.4 * math.sin(k / 10.0), 0.1)
+        world.step(0.0 if args.still else 0.3, 0.0 if args.still else 0.4 * math.sin(k / 10.0), 0.1)
         ta = time.perf_counter()
         f = world.render()
         tb = time.perf_counter()
@@ -97,6 +98,8 @@ def main(argv: list[str]) -> int:
         # CPU thread time of the realistic camera's step alone (0 for the ideal camera)
         "kinect_model_ms_mean": float(np.mean(sensor_ms)),
         "kinect_model_ms_p95": float(np.percentile(sensor_ms, 95)),
+        "kinect_model_ms_min": float(np.min(sensor_ms)),
+        "still": bool(args.still),
         "convert_ms_mean": 1000 * float(np.mean(convert_s)),
         "bytes_per_frame": n_bytes,
         "world_init_s": t_init,
@@ -113,7 +116,8 @@ def main(argv: list[str]) -> int:
     print(f"  {res['fps_cpu_time']:.1f} frames per CPU second ({res['cpu_ms_per_frame']:.0f} ms "
           f"CPU/frame: the rate on an unshared core)")
     print(f"  camera {res['camera']}: its model {res['kinect_model_ms_mean']:.1f} ms CPU/frame "
-          f"(p95 {res['kinect_model_ms_p95']:.1f}) of the render")
+          f"(p95 {res['kinect_model_ms_p95']:.1f}, min {res['kinect_model_ms_min']:.1f}) of the render"
+          f"{' (standing still)' if args.still else ''}")
     print(f"  render {res['render_ms_mean']:.1f} ms (p95 {res['render_ms_p95']:.1f}), "
           f"message buffers {res['convert_ms_mean']:.1f} ms, "
           f"{n_bytes / 1e6:.1f} MB/frame")

@@ -176,7 +176,8 @@ def kinect_depth(z: np.ndarray, rgb: np.ndarray, seg: np.ndarray, materials: dic
     out = disparity_depth(inv_z, p, fixed)
     # the device searches a limited disparity range: the limits apply to what it measures
     np.putmask(out, ~((out >= depth_min) & (out <= depth_max)), np.float32(np.nan))
-    half = [np.ascontiguousarray(a[::2, ::2]) for a in (z, inv_z, rgb, seg)]
+    h, w = z.shape[0] // 2, z.shape[1] // 2   # every second pixel (nearest: what [::2, ::2] picks)
+    half = [cv2.resize(a, (w, h), interpolation=cv2.INTER_NEAREST) for a in (z, inv_z, rgb, seg)]
     lost = lost_returns(*half, materials, cam.scaled(0.5), p)
     lost = cv2.resize(lost.view(np.uint8), (z.shape[1], z.shape[0]), interpolation=cv2.INTER_NEAREST)
     np.putmask(out, lost.view(bool), np.float32(np.nan))
@@ -197,7 +198,7 @@ def lost_returns(z: np.ndarray, inv_z: np.ndarray, rgb: np.ndarray, seg: np.ndar
         lost |= occlusion_edges(inv_z, p.edge_jump, band) & (blobs < _probit(p.edge_drop))
     cos_i = incidence_cos(inv_z, cam)
     albedo, gloss = material_maps(seg, materials, 1)
-    lum = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2GRAY).astype(np.float32) / 255.0
+    lum = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY).astype(np.float32) * np.float32(1 / 255.0)
     lost |= weak_return(z, lum, albedo, gloss, cos_i, blobs, p)
     return lost
 

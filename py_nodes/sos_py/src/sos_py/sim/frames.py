@@ -8,7 +8,7 @@ The robot starts at the arena's start (or, with --near-object, 1 m from the obje
 it, facing it), then drives forward at 0.3 m/s while turning at 0.5 rad/s, a frame every
 0.2 s. Per frame k: ``rgb_K.png`` and ``depth_K.png`` (0.5-4.5 m colour-mapped, black = no
 return). With --compare both cameras drive the same path and ``compare_K.png`` puts ideal |
-realistic side by side (and the real PCD frame's RGB with --real), ``compare_depth_K.png`` the
+realistic side by side (and the real PCD frame with --real), ``compare_depth_K.png`` the
 depths; --scale shrinks those pictures (for a README).
 """
 from __future__ import annotations
@@ -67,11 +67,11 @@ def main(argv: list[str]) -> int:
     if not 1 <= a.frames <= 100 or not 0.1 <= a.scale <= 1.0:
         print("sos sim frames: --frames must be in [1, 100] and --scale in [0.1, 1]", file=sys.stderr)
         return 2
-    real_rgb = None
+    real = None
     if a.real:
         from sos_py.near.pcd import read_pcd
         try:
-            real_rgb = read_pcd(a.real)[1]
+            real = read_pcd(a.real)
         except (OSError, ValueError) as e:
             print(f"sos sim frames: cannot read {a.real}: {e}", file=sys.stderr)
             return 2
@@ -95,7 +95,7 @@ def main(argv: list[str]) -> int:
             cv2.imwrite(str(out / name), img)
             written.append(name)
         if a.compare:
-            written += _write_comparison(out, k, frames, real_rgb, a.scale)
+            written += _write_comparison(out, k, frames, real, a.scale)
         for w in worlds:
             w.step(0.3, 0.5, 0.2)
     for w in worlds:
@@ -106,12 +106,15 @@ def main(argv: list[str]) -> int:
     return 0
 
 
-def _write_comparison(out: Path, k: int, frames, real_rgb, scale: float) -> list[str]:
-    ideal, real = frames
-    rgb = [_label(ideal.rgb[:, :, ::-1], "ideal"), _label(real.rgb[:, :, ::-1], "realistic")]
-    dep = [_label(depth_picture(ideal.depth), "ideal"), _label(depth_picture(real.depth), "realistic")]
-    if real_rgb is not None:
-        rgb.append(_label(cv2.resize(real_rgb, (ideal.rgb.shape[1], ideal.rgb.shape[0]))[:, :, ::-1],
+def _write_comparison(out: Path, k: int, frames, real, scale: float) -> list[str]:
+    ideal, sim = frames
+    rgb = [_label(ideal.rgb[:, :, ::-1], "ideal"), _label(sim.rgb[:, :, ::-1], "realistic")]
+    dep = [_label(depth_picture(ideal.depth), "ideal"), _label(depth_picture(sim.depth), "realistic")]
+    if real is not None:
+        size = (ideal.rgb.shape[1], ideal.rgb.shape[0])
+        xyz, real_rgb = real
+        rgb.append(_label(cv2.resize(real_rgb, size)[:, :, ::-1], "real Kinect"))
+        dep.append(_label(cv2.resize(depth_picture(xyz[..., 2]), size, interpolation=cv2.INTER_NEAREST),
                           "real Kinect"))
     names = []
     for name, row in ((f"compare_{k}.png", rgb), (f"compare_depth_{k}.png", dep)):

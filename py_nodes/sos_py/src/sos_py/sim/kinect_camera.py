@@ -14,7 +14,7 @@ from . import camera_model as cm
 from .depth_model import fixed_pattern, kinect_depth
 
 MAX_BLUR_STAGES = 5   # motion blur: up to 2^5 = 32 samples over the exposure ...
-SAMPLE_PX = 2.0       # ... at most 2 px apart at the fastest pixel (the lens blur fills between)
+SAMPLE_PX = 3.0       # ... at most 3 px apart at the fastest pixel (looks the same as 1 px apart)
 
 
 @dataclass

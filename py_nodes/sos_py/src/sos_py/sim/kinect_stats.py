@@ -69,6 +69,41 @@ def fit_floor(xyz: np.ndarray, iters: int = 6) -> tuple[np.ndarray, float] | Non
     return n, d
 
 
+def _patch_sigma(z: np.ndarray, floor: np.ndarray, P: int = 16) -> dict:
+    """Median over P x P floor patches (90 % floor) of the residual std around each patch's own
+    plane (1/z linear in u, v), in mm, per 0.2 m range bin with >= 5 patches."""
+    H, W = z.shape
+    vv, uu = np.mgrid[0:H, 0:W]
+    per: dict = {}
+    for y0 in range(0, H - P, P):
+        for x0 in range(0, W - P, P):
+            m = floor[y0:y0 + P, x0:x0 + P]
+            if m.mean() < 0.9:
+                continue
+            zz = z[y0:y0 + P, x0:x0 + P][m]
+            A = np.stack([uu[y0:y0 + P, x0:x0 + P][m], vv[y0:y0 + P, x0:x0 + P][m], np.ones(m.sum())], 1)
+            inv = np.linalg.lstsq(A, 1.0 / zz, rcond=None)[0]
+            key = round(round(float(np.median(zz)) * 5) / 5, 1)
+            per.setdefault(key, []).append(float((zz - 1 / (A @ inv)).std()))
+    return {k: round(1000 * float(np.median(v)), 2) for k, v in sorted(per.items()) if len(v) >= 5}
+
+
+def _row_col_correlation(res: np.ndarray, floor: np.ndarray) -> dict:
+    """Correlation of the floor residual (each row's mean removed) at lags along x and y."""
+    R = np.where(floor, res, np.nan)
+    with np.errstate(invalid="ignore"):
+        R = R - np.nanmean(np.where(np.isfinite(R).any(1, keepdims=True), R, 0.0), axis=1, keepdims=True)
+    corr = {}
+    for lag in (1, 2, 4, 8):
+        for axis, name in ((1, "x"), (0, "y")):
+            a = R[:, :-lag] if axis == 1 else R[:-lag]
+            b = R[:, lag:] if axis == 1 else R[lag:]
+            ok = np.isfinite(a) & np.isfinite(b)
+            if ok.sum() > 1000:
+                corr[f"{name}{lag}"] = round(float(np.corrcoef(a[ok], b[ok])[0, 1]), 3)
+    return corr
+
+
 def depth_floor_stats(xyz: np.ndarray, K) -> dict:
     """Floor depth noise per range bin (local 16 px patches and global plane), correlation of
     the residual along rows/columns, and the depth quantisation step per range bin."""
@@ -85,7 +120,7 @@ def depth_floor_stats(xyz: np.ndarray, K) -> dict:
         zp = -d / (rays @ n)
     res = z - zp
     floor = np.isfinite(res) & (np.abs(res) < 0.03 * np.maximum(zp, 1.0) ** 2)
-    local, glob, steps = {}, {}, {}
+    glob, steps = {}, {}
     for z0 in np.arange(0.6, 4.6, 0.2):
         m = floor & (zp >= z0) & (zp < z0 + 0.2)
         if m.sum() >= 300:
@@ -95,34 +130,14 @@ def depth_floor_stats(xyz: np.ndarray, K) -> dict:
             big = u[cnt > 0.05 * cnt.max()]
             if len(big) > 3:
                 steps[round(z0 + 0.1, 1)] = round(float(np.median(np.diff(big))), 1)
-    P = 16
-    for y0 in range(0, H - P, P):
-        for x0 in range(0, W - P, P):
-            m = floor[y0:y0 + P, x0:x0 + P]
-            if m.mean() < 0.9:
-                continue
-            zz = z[y0:y0 + P, x0:x0 + P][m]
-            A = np.stack([uu[y0:y0 + P, x0:x0 + P][m], vv[y0:y0 + P, x0:x0 + P][m], np.ones(m.sum())], 1)
-            inv = np.linalg.lstsq(A, 1.0 / zz, rcond=None)[0]
-            local.setdefault(round(round(float(np.median(zz)) * 5) / 5, 1), []).append(float((zz - 1 / (A @ inv)).std()))
-    local = {k: round(1000 * float(np.median(v)), 2) for k, v in sorted(local.items()) if len(v) >= 5}
+    local = _patch_sigma(z, floor)
     c_step = [s / 1000 / k ** 2 for k, s in steps.items()]
     c_local = [s / 1000 / k ** 2 for k, s in local.items()]
-    R = np.where(floor, res, np.nan)
-    R = R - np.nanmean(R, axis=1, keepdims=True)
-    corr = {}
-    for lag in (1, 2, 4, 8):
-        for axis, name in ((1, "x"), (0, "y")):
-            a = R[:, :-lag] if axis == 1 else R[:-lag]
-            b = R[:, lag:] if axis == 1 else R[lag:]
-            ok = np.isfinite(a) & np.isfinite(b)
-            if ok.sum() > 1000:
-                corr[f"{name}{lag}"] = round(float(np.corrcoef(a[ok], b[ok])[0, 1]), 3)
     return {"camera_height_m": round(abs(d), 3), "floor_fraction": round(float(floor.mean()), 3),
             "sigma_local_mm": local, "sigma_global_mm": glob, "step_mm": steps,
             "step_c": round(float(np.median(c_step)), 5) if c_step else None,
             "sigma_local_k": round(float(np.median(c_local)), 5) if c_local else None,
-            "residual_correlation": corr}
+            "residual_correlation": _row_col_correlation(res, floor)}
 
 
 def hole_stats(xyz: np.ndarray, rgb: np.ndarray, fx: float, min_jump: float = 0.1) -> dict:
@@ -132,10 +147,13 @@ def hole_stats(xyz: np.ndarray, rgb: np.ndarray, fx: float, min_jump: float = 0.
     ok = np.isfinite(z)
     H, W = z.shape
 
-    def margin(frac):   # first index from the edge where more than half the line has depth
-        idx = np.nonzero(frac > 0.5)[0]
+    def margin(frac, level):   # lines from the edge before one with more than ``level`` depth
+        idx = np.nonzero(frac > level)[0]
         return int(idx[0]) if len(idx) else None
-    border = [margin(ok.mean(0)), margin(ok.mean(1)), margin(ok.mean(0)[::-1]), margin(ok.mean(1)[::-1])]
+
+    def border(level):
+        return [margin(ok.mean(0), level), margin(ok.mean(1), level), margin(ok.mean(0)[::-1], level),
+                margin(ok.mean(1)[::-1], level)]
     left, right = [], []
     for v in range(H):
         idx = np.nonzero(ok[v])[0]
@@ -146,7 +164,7 @@ def hole_stats(xyz: np.ndarray, rgb: np.ndarray, fx: float, min_jump: float = 0.
                 left.append((b - a - 1) / (fx * (1 / zr - 1 / zl)))
             elif zr - zl > min_jump * zl:
                 right.append((b - a - 1) / (fx * (1 / zl - 1 / zr)))
-    l0, t0, r0, b0 = (m if m is not None else 0 for m in border)
+    l0, t0, r0, b0 = (m if m is not None else 0 for m in border(0.5))
     inner = np.zeros_like(ok)
     inner[t0 + 10:H - b0 - 10, l0 + 10:W - r0 - 10] = True
     lum = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)
@@ -158,7 +176,8 @@ def hole_stats(xyz: np.ndarray, rgb: np.ndarray, fx: float, min_jump: float = 0.
 
     def q(v):
         return [round(float(x), 4) for x in np.percentile(v, [25, 50, 75])] if len(v) >= 10 else None
-    return {"border_px_left_top_right_bottom": border, "shadow_runs": len(left),
+    return {"border_px_left_top_right_bottom": border(0.01), "border_px_half_valid": border(0.5),
+            "shadow_runs": len(left),
             "projector_baseline_m_q25_50_75": q(left), "ir_offset_runs": len(right),
             "ir_camera_offset_m_q25_50_75": q(right),
             "interior_hole_fraction": round(float((~ok[inner]).mean()), 3), "hole_fraction_by_grey": by_lum}

@@ -110,28 +110,32 @@ def floor_light(bounds, lamp_xyzb: np.ndarray, casters, p: RoomLighting, m_per_p
 
 def floor_highlights(cam: PinholeCamera, T_world_optical: np.ndarray, lamp_xyzb: np.ndarray,
                      strength: float, shininess: float, step: int = 4) -> np.ndarray | None:
-    """Specular highlights of the lamps on a glossy floor (z = 0) as an HxWx3 float32 image to
-    add to the floor's pixels (0-255 scale), or None for a matte floor."""
+    """Specular highlights of the lamps on a glossy floor (z = 0): an HxWx3 uint8 image (RGB,
+    the lamps' colour) to add to the floor's pixels, or None for a matte floor."""
     if strength <= 0 or len(lamp_xyzb) == 0:
         return None
     H, W = cam.height, cam.width
-    us = np.arange(0, W, step, dtype=np.float32) + (step - 1) / 2
-    vs = np.arange(0, H, step, dtype=np.float32) + (step - 1) / 2
-    R, C = T_world_optical[:3, :3], T_world_optical[:3, 3]
-    rays = np.stack(np.broadcast_arrays((us[None, :] - cam.cx) / cam.fx, (vs[:, None] - cam.cy) / cam.fy,
-                                        np.float32(1.0)), -1) @ R.T.astype(np.float32)
+    f32 = np.float32
+    xs = (np.arange(0, W, step, dtype=f32) + f32((step - 1) / 2 - cam.cx)) / f32(cam.fx)
+    ys = (np.arange(0, H, step, dtype=f32) + f32((step - 1) / 2 - cam.cy)) / f32(cam.fy)
+    R = T_world_optical[:3, :3].astype(f32)
+    C = T_world_optical[:3, 3].astype(f32)
+    # world ray of each coarse pixel, one component at a time
+    ray = [R[i, 0] * xs[None, :] + R[i, 1] * ys[:, None] + R[i, 2] for i in range(3)]
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = -C[2] / rays[..., 2]
-    P = C + rays * np.where(t > 0, t, np.nan)[..., None]
-    view = C - P
-    view /= np.linalg.norm(view, axis=-1, keepdims=True)
-    spec = np.zeros(t.shape, np.float32)
+        t = np.where(ray[2] < 0, -C[2] / ray[2], np.nan).astype(f32)
+    P = [C[i] + ray[i] * t for i in range(2)]                  # the floor point (z = 0)
+    vx, vy, vz = C[0] - P[0], C[1] - P[1], np.broadcast_to(C[2], t.shape)
+    vn = np.sqrt(vx * vx + vy * vy + vz * vz)
+    vx, vy, vz = vx / vn, vy / vn, vz / vn
+    spec = np.zeros(t.shape, f32)
     for lx, ly, lz, b in lamp_xyzb:
-        to_l = np.array([lx, ly, lz], np.float32) - P
-        d2 = (to_l ** 2).sum(-1)
-        hv = to_l / np.sqrt(d2)[..., None] + view
-        nh = hv[..., 2] / np.linalg.norm(hv, axis=-1)
-        spec += np.float32(b * lz * lz) * np.clip(nh, 0, 1) ** np.float32(shininess) / d2
-    spec = np.nan_to_num(spec) * np.float32(255.0 * strength)
-    up = cv2.resize(spec, (W, H), interpolation=cv2.INTER_LINEAR)
-    return up[..., None] * LAMP_COLOUR
+        lx_, ly_ = f32(lx) - P[0], f32(ly) - P[1]
+        d2 = lx_ * lx_ + ly_ * ly_ + f32(lz * lz)
+        dn = np.sqrt(d2)
+        hx, hy, hz = lx_ / dn + vx, ly_ / dn + vy, f32(lz) / dn + vz
+        nh = hz / np.sqrt(hx * hx + hy * hy + hz * hz)          # the floor's normal is +z
+        spec += f32(b * lz * lz) * np.exp(f32(shininess) * np.log(np.clip(nh, 1e-6, 1.0))) / d2
+    spec = np.nan_to_num(spec) * f32(255.0 * strength)
+    coarse = cv2.convertScaleAbs(spec[..., None] * LAMP_COLOUR)      # rounds, saturates to uint8
+    return cv2.resize(coarse, (W, H), interpolation=cv2.INTER_LINEAR)

@@ -251,12 +251,12 @@ def carpet_tiles(seed: int, n: int = 1024) -> np.ndarray:
     img = np.empty((n, n, 3))
     for i in range(2):
         for j in range(2):
-            fib = rng.standard_normal((half, half, 3)) * [0.06, 0.05, 0.08] + rng.standard_normal((half, half, 1)) * 0.10
+            fib = rng.standard_normal((half, half, 3)) * [0.14, 0.12, 0.16] + rng.standard_normal((half, half, 1)) * 0.12
             sx, sy = (6.0, 0.8) if (i + j) % 2 else (0.8, 6.0)
             streak = cv2.GaussianBlur(rng.standard_normal((half, half)).astype(np.float32), (0, 0),
                                       sigmaX=sx, sigmaY=sy)
             tone = 1.0 + (0.08 if (i + j) % 2 else -0.06) + 0.02 * rng.standard_normal()
-            img[i * half:(i + 1) * half, j * half:(j + 1) * half] = base * tone * (1 + fib + 1.2 * streak[..., None])
+            img[i * half:(i + 1) * half, j * half:(j + 1) * half] = base * tone * (1 + fib + 0.4 * streak[..., None])
     img *= 1 + 0.06 * smooth_noise(n, n, 60, rng)[..., None]
     for k in (0, half):
         img[k:k + 3] *= 0.7

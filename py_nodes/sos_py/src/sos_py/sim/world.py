@@ -146,7 +146,7 @@ class World:
         self.sensor = sensor if sensor is not None else KinectRealism.from_yaml()
         self.seed = int(seed)
         self._kinect_cams: dict = {}
-        self.sensor_ms = 0.0     # CPU ms the realistic camera took on the last frame
+        self.sensor_ms = 0.0     # CPU ms the realistic camera (and highlights) took on the last frame
         self._lighting = None
         if self.sensor.enabled:   # rooms lit like rooms go with the realistic camera
             from . import lighting
@@ -331,8 +331,7 @@ class World:
         strength, shininess = self._lighting.gloss.get(self.arena.floor_type, (0.0, 1.0))
         hl = lighting.floor_highlights(cam, T, self._lamps, strength, shininess)
         if hl is not None:
-            lit = cv2.add(rgb, hl.astype(np.uint8) if hl.max() < 256 else np.clip(hl, 0, 255).astype(np.uint8))
-            np.copyto(rgb, lit, where=(seg == SEG_FLOOR)[..., None])
+            cv2.add(rgb, hl, dst=rgb, mask=(seg == SEG_FLOOR).view(np.uint8))
 
     # ---- robot ---------------------------------------------------------------------------
     def set_robot_pose(self, x: float, y: float, yaw: float, reset_odom: bool = True) -> None:
@@ -399,15 +398,15 @@ class World:
         cam = camera or self.camera
         T = self.T_world_optical() if T_world_optical is None else np.asarray(T_world_optical)
         rgb, z, seg = self._render_pinhole(cam, T)
+        t0 = time.thread_time()
         if self._lighting is not None:
             self._highlights(rgb, seg, cam, T)
         if noise and self.sensor.enabled:
             if motion is None:
                 motion = (CameraMotion.of_base(*self._vel, self.T_base_optical)
                           if T_world_optical is None else CameraMotion())
-            t0 = time.thread_time()
             sf = self._kinect_camera(cam).process(rgb, z, seg, self.time, motion, self._materials())
-            self.sensor_ms = 1000.0 * (time.thread_time() - t0)
+            self.sensor_ms = 1000.0 * (time.thread_time() - t0)   # highlights + camera model
             return Frame(sf.rgb, sf.depth, sf.true_depth, sf.seg, cam, T, self.T_world_base(),
                          self.time, tuple(float(v) for v in self.sensor.D))
         self.sensor_ms = 0.0
