@@ -69,13 +69,13 @@ kinect:
                             # 0.050 by the device's geometry, edge bleeding narrows it
     ir_camera_x_m: -0.020   # m, IR camera left of the RGB camera: holes right of near objects
                             # after registration; [real] median 0.020, [SM] ~0.025
-    edge_jump: 0.05         # relative depth jump that is an occlusion edge
+    edge_jump: 0.05         # relative depth jump that is an occlusion edge [assumed]
     edge_band_px: 2         # px around occlusion edges where returns drop out... [real]: the
                             # holes right of objects are ~2 px wider than the camera offset explains
     edge_drop: 0.5          # ... with this probability (in blobs)
     return_none: 0.001      # IR return (albedo x cos(incidence) / z^2, 1 = white facing at 1 m)
-    return_full: 0.004      # below return_none no depth, above return_full always; [real]: holes
-                            # do not follow the visible grey level (3 % at every level 0-190)
+    return_full: 0.004      # below return_none no depth, above return_full always [assumed];
+                            # [real]: holes do not grow on darker surfaces (2-6 % at grey 16-112)
     specular_cos: 0.985     # |cos| of the view-normal angle above which a glossy surface saturates
                             # the IR camera (no depth) [assumed]
     hole_blob_px: 1.5       # px, size of the blobs holes come in [real: 26 of 55 holes <= 4 px]
