@@ -17,6 +17,7 @@
   <arg name="noise_seed" default="0" doc="seed of the sensor and odometry noise (./sos demo: seed * 1000 + trial)"/>
   <arg name="gui" default="false" doc="start rviz with rviz/sim.rviz"/>
   <arg name="cmd_vel" default="cmd_vel" doc="velocity command topic (e.g. mobile_base/commands/velocity)"/>
+  <arg name="ideal_camera" default="" doc="true: the ideal camera, false: the realistic Kinect; empty = catkin_ws_config/kinect.yaml's realism"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(find sos_bringup)/urdf/turtlebot2_kinect.urdf"/>
@@ -36,6 +37,7 @@
     <param name="strict_lockstep" value="$(arg strict_lockstep)"/>
     <param name="trial" value="$(arg trial)"/>
     <param name="noise_seed" value="$(arg noise_seed)"/>
+    <param if="$(eval ideal_camera != '')" name="camera/ideal" value="$(arg ideal_camera)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
   </node>
 

@@ -79,11 +79,14 @@ def _open_bag(out_dir, bag, log):
 def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
               trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
               far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
-              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera") -> dict:
+              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera",
+              camera: str | None = None) -> dict:
     """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
     robot's start pose (same layout), as the benchmark asks. ``perception`` other than "camera"
-    replaces far perception by ground truth (evaluation only: sos_py.evaluation.ground_truth)."""
+    replaces far perception by ground truth (evaluation only: sos_py.evaluation.ground_truth).
+    ``camera``: the simulated Kinect, 'ideal', 'realistic' or None (kinect.yaml's realism)."""
     from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena, with_trial
+    from sos_py.sim.camera_model import KinectRealism, camera_choice
     from sos_py.sim.kinematics import OdomNoise
     from sos_py.sim.world import World
     from sos_py.vop.config import viewpoint_params
@@ -103,7 +106,8 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
     pp = pipeline_params()
     arena = with_trial(generate_arena(seed, n_objects=n_objects, queries=tuple(queries)), seed, trial)
     # the simulator node's odometry error (config/sim.yaml): the same robot in both
-    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**pp.pop("odom")))
+    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**pp.pop("odom")),
+                  sensor=KinectRealism.from_yaml(camera_choice(camera)))
     vops, vop_src = load_vops(queries)
     rec = _open_bag(out_dir, bag, log)
     ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec, **pp)
@@ -158,6 +162,7 @@ def _report(ports, world, res, meta, perception, wall_s) -> dict:
             f["x"], f["y"] = float(p[0]), float(p[1])
     seg = ports.floor.seg_ms
     rep = {"strategy": meta["strategy"], "seed": meta["seed"], "trial": meta["trial"], "perception": perception,
+           "camera": "realistic" if world.sensor.enabled else "ideal",
            "queries": meta["queries"], "status": res.status, "message": res.message, "found": found,
            **score(found, truth, meta["queries"]),
            "path_length_m": round(res.path_length_m, 3), "sim_s": round(res.sim_s, 2),
@@ -204,6 +209,8 @@ def _parser():
     p.add_argument("--objects", type=int, default=20, help="objects in the arena (default 20)")
     p.add_argument("--far-model", default=None, help="far GMM model file (default from far.yaml)")
     p.add_argument("--no-bag", action="store_true", help="do not write mission.bag")
+    from sos_py.sim.camera_model import add_camera_argument
+    add_camera_argument(p)
     return p
 
 
@@ -235,7 +242,7 @@ def main(argv: list[str]) -> int:
     try:
         rep = run_trial(args.seed, queries, args.strategy, out, args.trial, args.budget_m, args.budget_s,
                         args.far_model, args.objects, bag=not args.no_bag, cancel_hook=hook,
-                        log=lambda s: print(s, flush=True))
+                        log=lambda s: print(s, flush=True), camera=args.camera)
     except (MissionInputError, ModelMissing, PortError, ValueError) as e:
         print(f"sos demo: {e}", file=sys.stderr)
         return 2
