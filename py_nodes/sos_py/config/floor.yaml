@@ -25,6 +25,10 @@ floor:
     min_motion_px: 0.5        # px, median track motion below this = no motion (no odometry); 0.1..3
     min_baseline_m: 0.02      # m, odometry translation below this = no parallax; 0.005..0.2
     fallback_floor_fraction: 0.6  # lower image fraction taken as floor when the mount is unknown; 0.2..0.8
+  distortion:                 # images come with camera_info.D and are rectified first (common.camera.rectify)
+    check_ratio: 1.5          # D does not match the images when the floor tracks fit a homography this
+                              # many times worse rectified than raw (0 = no check); 1.2..5
+    check_min_px: 0.5         # px, ...and worse than this (noise-level fits agree anyway); 0.2..3
   residual:
     mode: photometric         # photometric = RMS normal flow of the pre-warped frame; grid = LK on a pixel grid
     grid_step_px: 4           # px between grid points; 2..8
@@ -34,13 +38,19 @@ floor:
     blur_sigma_px: 1.0        # px, blur before the photometric residual; 0..3
     grad_floor: 4.0           # grey levels/px added to the gradient (flat areas); 1..10
     min_texture: 4.0          # mean squared gradient for full unary weight; 1..50
-    track_weight: 0.3         # weight of one KLT track against the dense error; 0..2
+    track_weight: 0.0         # weight of one KLT track against the dense error (0: dense error only;
+                              # a noisy camera's tracks slide along plank edges); 0..2
     min_height_m: 0.01        # m, apparent height needed before an error counts; 0.005..0.05
     nominal_height_m: 0.5     # m, camera height assumed when it is unknown; 0.2..2
-  appearance:
+  appearance:                 # colour novelty: each superpixel against the floor superpixels around it
     weight: 1.0               # colour-novelty unary on/off (0 = homography error only); 0..2
-    tau: 6.0                  # colour novelty (floor MAD units) equivalent to mrf/tau; 3..12
-    min_spread: 2.0           # Lab units, floor colour spread floor; 0.5..10
+    tau: 5.0                  # colour novelty (local floor spread units) equivalent to mrf/tau; 3..12
+    neighbours: 30            # floor superpixels in the local floor model; 10..80
+    row_weight: 6.0           # an image row counts this many columns when finding them; 1..12
+    anchor_px: 32.0           # px (full resolution) between the local models along a row; 8..64
+    brightness_weight: 0.5    # a brightness difference counts this much of a chromaticity one (seams,
+                              # grout and shadows are darker floor); 0..1
+    min_spread: 0.5           # spread floor of log brightness / chromaticity (x300) units; 0.1..3
   mrf:
     tau: 3.0                  # error (noise sigmas) where object and floor labels cost the same; 1.5..6
     sigma_min_px: 0.03        # px, smallest noise level; 0.01..0.3
@@ -54,13 +64,16 @@ floor:
     max_nonfloor_fraction: 0.35  # of the floor region; more = wrong homography, diagnostic; 0.1..0.8
     min_peak_sigma: 3.3       # strongest superpixel of a blob, in sigmas (mrf/tau units); 2..10
     max_range_m: 8.0          # m, farther blobs are wall bottoms / beyond the search range; 4..20
-    refine_novelty: 2.5       # pixel colour novelty (floor spread units) kept when shrinking a blob, 0 = off; 0..6
+    refine_novelty: 5.0       # pixel colour novelty (appearance units) kept when fitting a blob to its pixels, 0 = off; 0..10
     split_tall: false         # cut furniture/walls (above the horizon) away from blobs touching them
     reject_flat_in_depth: true  # drop blobs whose depth returns all lie on the floor (texture, shadow)
+    structure_height_m: 0.3   # m, depth returns this high where a blob stands: the foot of furniture; 0.15..1
+    structure_radius_m: 0.1   # m, ...within this of the blob (plus half its width; 0 = off); 0..0.5
     flat_check_range_m: 1.5   # m, ...only this near (farther the depth noise hides 2 cm objects); 0.5..4
     max_height_m: 0.5         # m, taller blobs are furniture legs or door frames; 0.15..2
     min_floor_behind: 0.5     # fraction of floor-coloured pixels just above a blob (0 = off); 0..1
-    max_behind_change: 4.0    # colour change behind vs in front of a blob (floor spreads, 0 = off); 1..20
+    floor_behind_novelty: 5.0 # ...floor-coloured: colour novelty (appearance units) below this; 1..10
+    max_behind_change: 4.0    # colour change behind vs in front of a blob (appearance units, 0 = off); 1..20
     behind_check_range_m: 4.0 # m, ...checked from this range on (walls are far; near, plank seams); 0..8
     close_px: 2               # px, vertical closing that joins a far object's top and bottom; 0..5
     min_appearance: 3.0       # colour novelty a blob needs unless its parallax alone is strong; 0..10

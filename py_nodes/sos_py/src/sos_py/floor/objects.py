@@ -46,24 +46,23 @@ def extract_blobs(obj_mask: np.ndarray, strength: np.ndarray, min_area: int) -> 
     return out
 
 
-def refine_by_colour(det: FloorDetection, lab_img: np.ndarray, floor_model, min_novelty: float,
+def refine_by_colour(det: FloorDetection, rgb: np.ndarray, floor, scale: float, min_novelty: float,
                      min_keep: float = 0.25, grow_px: int = 4) -> None:
-    """Fit the blob to its pixels whose colour differs from the floor at that row.
+    """Fit the blob to its pixels whose colour differs from the floor around them.
 
     Superpixels spill over an object's edge into the floor and its contact shadow, or stop short
     of it (a superpixel seam, a diluted superpixel): then the lowest blob row is not where the
-    object touches the floor and the pinhole range is off.  The novel pixels within ``grow_px`` of
-    the blob that connect to it are taken instead; kept only when enough of the blob survives (a
-    floor-coloured object keeps its superpixel mask).
+    object touches the floor and the pinhole range is off.  The novel pixels (``floor``:
+    appearance.FloorColour at processing ``scale``) within ``grow_px`` of the blob that connect
+    to it are taken instead; kept only when enough of the blob survives (a floor-coloured
+    object keeps its superpixel mask).
     """
-    med, spread = floor_model
-    H, W = lab_img.shape[:2]
+    H, W = rgb.shape[:2]
     det.extra["bbox_superpixels"] = det.bbox
     x0, y0, x1, y1 = det.bbox
     ex0, ey0 = max(0, x0 - grow_px), max(0, y0 - grow_px)
     ex1, ey1 = min(W, x1 + grow_px), min(H, y1 + grow_px)
-    pix = lab_img[ey0:ey1, ex0:ex1].astype(np.float32)
-    z = np.sqrt(np.mean(((pix - med[ey0:ey1, None, :]) / spread[ey0:ey1, None, :]) ** 2, axis=2))
+    z = floor.image_novelty(rgb, (ex0, ey0, ex1, ey1), scale)
     seed = np.zeros(z.shape, bool)
     seed[y0 - ey0:y1 - ey0, x0 - ex0:x1 - ex0] = det.mask
     novel = z >= min_novelty
@@ -101,22 +100,20 @@ def floor_behind_fraction(det: FloorDetection, sp_labels: np.ndarray, sp_novelty
     return float(np.mean(sp_novelty[lab[ok]] < max_novelty) * ok.mean())
 
 
-def behind_vs_front_change(det: FloorDetection, lab_img: np.ndarray, floor_model, rows: int = 3,
+def behind_vs_front_change(det: FloorDetection, rgb: np.ndarray, floor, scale: float, rows: int = 3,
                            gap: int = 1) -> float:
     """Colour change (floor spread units) between the strip just behind (above) the blob and the
     strip just in front of (below) it.  On the open floor both are floor; at a wall's base or a
     cabinet's plinth the strip behind is the wall or the cabinet."""
-    med, spread = floor_model
-    H = lab_img.shape[0]
+    H = rgb.shape[0]
     x0, y0, x1, y1 = det.extra.get("bbox_superpixels", det.bbox)
     a0, a1 = max(0, y0 - gap - rows), max(0, y0 - gap)
     b0, b1 = min(H, y1 + gap), min(H, y1 + gap + rows)
     if a1 <= a0 or b1 <= b0:
         return 0.0
-    above = lab_img[a0:a1, x0:x1].reshape(-1, 3).astype(np.float64).mean(0)
-    below = lab_img[b0:b1, x0:x1].reshape(-1, 3).astype(np.float64).mean(0)
-    sp = spread[min(max(y0, 0), H - 1)]
-    return float(np.sqrt(np.mean(((above - below) / sp) ** 2)))
+    above = rgb[a0:a1, x0:x1].reshape(-1, 3).astype(np.float64).mean(0)
+    below = rgb[b0:b1, x0:x1].reshape(-1, 3).astype(np.float64).mean(0)
+    return floor.difference(above, below, ((x0 + x1) / 2 + 0.5) * scale - 0.5, (y0 + 0.5) * scale - 0.5)
 
 
 def horizon_row(cam: PinholeCamera, T_base_optical: np.ndarray) -> float:
@@ -208,3 +205,27 @@ def localize_depth(det: FloorDetection, cam: PinholeCamera, T_base_optical: np.n
     h = float(np.max(pb[:, 2]))
     if det.size_m is not None:
         det.size_m = (det.size_m[0], det.size_m[1], h)
+
+
+def tall_structure_above(det: FloorDetection, cam: PinholeCamera, T_base_optical: np.ndarray,
+                         depth: np.ndarray, max_height: float, radius: float, min_points: int,
+                         depth_max: float, stride: int = 2) -> bool:
+    """Whether the depth image shows something taller than ``max_height`` standing where the
+    blob is: returns in the blob's image columns, above its bottom row, within ``radius`` (plus
+    half the blob's width) of its ground position.  A small object has nothing but floor and
+    itself there; the foot of a chair or table leg, a cabinet's plinth or a wall's baseboard has
+    the rest of the structure above it (which the floor region of the image may cut off)."""
+    if det.ground_xy is None or det.distance_m is None:
+        return False
+    x0, y0, x1, y1 = det.bbox
+    sub = depth[:y1:stride, x0:x1:stride]
+    vs, us = np.mgrid[0:y1:stride, x0:x1:stride]
+    z = sub.ravel().astype(float)
+    ok = np.isfinite(z) & (z > 0.1) & (z < depth_max)
+    if ok.sum() < min_points:
+        return False
+    uv = np.stack([us.ravel()[ok], vs.ravel()[ok]], 1).astype(float)
+    pb = (cam.rays(uv) * z[ok][:, None]) @ T_base_optical[:3, :3].T + T_base_optical[:3, 3]
+    half_w = 0.5 * (det.size_m[0] if det.size_m is not None else 0.0)
+    near = np.hypot(*(pb[:, :2] - det.ground_xy).T) <= radius + half_w
+    return int((near & (pb[:, 2] > max_height)).sum()) * stride * stride >= min_points

@@ -34,6 +34,9 @@ class FloorParams:
     tracks_min_motion_px: float = 0.5
     tracks_min_baseline_m: float = 0.02
     tracks_fallback_floor_fraction: float = 0.6
+    # lens distortion
+    distortion_check_ratio: float = 1.5
+    distortion_check_min_px: float = 0.5
     # residual and MRF
     residual_mode: str = "photometric"
     residual_grid_step_px: int = 4
@@ -43,7 +46,7 @@ class FloorParams:
     residual_blur_sigma_px: float = 1.0
     residual_grad_floor: float = 4.0
     residual_min_texture: float = 4.0
-    residual_track_weight: float = 0.3
+    residual_track_weight: float = 0.0
     residual_min_height_m: float = 0.01
     residual_nominal_height_m: float = 0.5
     mrf_tau: float = 3.0
@@ -52,8 +55,12 @@ class FloorParams:
     mrf_lambda: float = 0.6
     mrf_contrast: float = 1.5
     appearance_weight: float = 1.0
-    appearance_tau: float = 6.0
-    appearance_min_spread: float = 2.0
+    appearance_tau: float = 5.0
+    appearance_min_spread: float = 0.5
+    appearance_neighbours: int = 30
+    appearance_row_weight: float = 6.0
+    appearance_anchor_px: float = 32.0
+    appearance_brightness_weight: float = 0.5
     # blobs
     blobs_min_area_px: int = 6
     blobs_max_width_m: float = 0.6
@@ -62,14 +69,17 @@ class FloorParams:
     blobs_min_peak_sigma: float = 3.3
     blobs_max_range_m: float = 8.0
     blobs_min_appearance: float = 3.0
-    blobs_refine_novelty: float = 2.5
+    blobs_refine_novelty: float = 5.0
     blobs_split_tall: bool = False
     blobs_close_px: int = 2
     blobs_max_height_m: float = 0.5
     blobs_min_floor_behind: float = 0.5
+    blobs_floor_behind_novelty: float = 5.0
     blobs_max_behind_change: float = 4.0
     blobs_behind_check_range_m: float = 4.0
     blobs_reject_flat_in_depth: bool = True
+    blobs_structure_height_m: float = 0.3
+    blobs_structure_radius_m: float = 0.1
     blobs_flat_check_range_m: float = 1.5
     blobs_parallax_only_sigma: float = 10.0
     blobs_parallax_only_range_m: float = 3.0
