@@ -48,6 +48,10 @@ floor:
     neighbours: 30            # floor superpixels in the local floor model; 10..80
     row_weight: 6.0           # an image row counts this many columns when finding them; 1..12
     anchor_px: 32.0           # px (full resolution) between the local models along a row; 8..64
+    broad_exclude: 4.0        # superpixels this far from their band of rows' floor colour (robust spread
+                              # units) are not floor for the local model (a big object near the
+                              # camera fills its own neighbourhood; 0 = off); 2..20
+    floor_min_weight: 0.0     # unary weight (texture) a floor candidate of the local model needs; 0..1
     brightness_weight: 0.5    # a brightness difference counts this much of a chromaticity one (seams,
                               # grout and shadows are darker floor); 0..1
     min_spread: 0.5           # spread floor of log brightness / chromaticity (x300) units; 0.1..3
@@ -76,6 +80,8 @@ floor:
     max_behind_change: 4.0    # colour change behind vs in front of a blob (appearance units, 0 = off); 1..20
     behind_check_range_m: 4.0 # m, ...checked from this range on (walls are far; near, plank seams); 0..8
     close_px: 2               # px, vertical closing that joins a far object's top and bottom; 0..5
+    merge_gap_px: 80          # px, hand-held (no mount): blobs one above the other this close with no
+                              # floor measured between them are one object (0 = off); 0..200
     min_appearance: 3.0       # colour novelty a blob needs unless its parallax alone is strong; 0..10
     parallax_only_sigma: 10.0 # sigmas of homography error that suffice without colour...; 4..30
     parallax_only_range_m: 3.0  # ...within this range (far parallax noise ~ object parallax); 1..6

@@ -30,6 +30,26 @@ def chroma_features(mean_rgb: np.ndarray) -> np.ndarray:
     return np.concatenate([30.0 * np.log(s / 3.0 + 1.0), 300.0 * mean_rgb[:, :2] / s], 1)
 
 
+def band_novelty(feats: np.ndarray, row: np.ndarray, floorish: np.ndarray, per_band: int = 120,
+                 min_spread: float = 0.5) -> np.ndarray:
+    """RMS difference (robust spread units) of each superpixel's features from the median of the
+    floor-like superpixels in its band of image rows (``per_band`` of them per band): the
+    floor's broad look, which a large object near the camera does not take over."""
+    n = len(feats)
+    idx = np.nonzero(floorish)[0]
+    if len(idx) < 8:
+        return np.zeros(n)
+    order = idx[np.argsort(row[idx])]
+    chunks = np.array_split(order, max(1, len(order) // max(per_band, 1)))
+    cen = np.array([np.median(row[c]) for c in chunks])
+    med = np.array([np.median(feats[c], axis=0) for c in chunks])
+    spread = np.array([np.maximum(1.4826 * np.median(np.abs(feats[c] - m), axis=0), min_spread)
+                       for c, m in zip(chunks, med)])
+    m = np.stack([np.interp(row, cen, med[:, j]) for j in range(feats.shape[1])], 1)
+    s = np.stack([np.interp(row, cen, spread[:, j]) for j in range(feats.shape[1])], 1)
+    return np.sqrt(np.mean(((feats - m) / s) ** 2, axis=1))
+
+
 class FloorColour:
     """The floor's look around every point of the image: median and robust spread of the
     chromaticity features of the ``k`` floor-like superpixels nearest to each of a grid of
@@ -77,13 +97,16 @@ class FloorColour:
 
     def image_novelty(self, rgb: np.ndarray, box: tuple, scale: float) -> np.ndarray:
         """Per-pixel novelty of ``rgb[y0:y1, x0:x1]`` (full resolution, ``scale`` = processing /
-        full), after a 3x3 mean so a pixel's noise is nearer a superpixel's."""
+        full) against the floor at the box's centre (a blob's box is small against the model's
+        anchors), after a 3x3 mean so a pixel's noise is nearer a superpixel's."""
         import cv2
         x0, y0, x1, y1 = box
         patch = cv2.blur(rgb[y0:y1, x0:x1], (3, 3)).reshape(-1, 3).astype(np.float64)
-        vv, uu = np.mgrid[y0:y1, x0:x1]
-        z = self.novelty(chroma_features(patch), (uu.ravel() + 0.5) * scale - 0.5,
-                         (vv.ravel() + 0.5) * scale - 0.5)
+        m, s = self.at(np.array([((x0 + x1) / 2 + 0.5) * scale - 0.5]),
+                       np.array([((y0 + y1) / 2 + 0.5) * scale - 0.5]))
+        r = (chroma_features(patch) - m) / s
+        r[:, 0] *= self.brightness_weight
+        z = np.sqrt(np.sum(r ** 2, axis=1) / (2.0 + self.brightness_weight ** 2))
         return z.reshape(y1 - y0, x1 - x0)
 
     def difference(self, rgb_a: np.ndarray, rgb_b: np.ndarray, u: float, v: float) -> float:

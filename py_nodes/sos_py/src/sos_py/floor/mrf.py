@@ -24,7 +24,9 @@ def dense_residual(g2: np.ndarray, g1w: np.ndarray, valid: np.ndarray, labels: n
     For a residual displacement delta, I2 - I1w ~ -grad(I) . delta, so sqrt(sum It^2 / sum |grad I|^2)
     estimates the displacement that the floor homography fails to explain, from every pixel and
     not only from the corners KLT tracks.  The per-superpixel mean of It is removed first, which
-    absorbs exposure changes.  Returns (xi in px, texture weight sum |grad I|^2 / pixel).
+    absorbs exposure changes, and with it the part of a displacement that a uniform gradient
+    explains: the texture that counts is the gradient's variance over the superpixel.  Returns
+    (xi in px, texture sum |grad I - mean grad I|^2 / pixel).
     """
     if blur_sigma > 0:
         g2 = cv2.GaussianBlur(g2, (0, 0), blur_sigma)
@@ -40,9 +42,14 @@ def dense_residual(g2: np.ndarray, g1w: np.ndarray, valid: np.ndarray, labels: n
     s_it = np.bincount(lab, weights=(it.ravel() * v), minlength=n)
     s_it2 = np.bincount(lab, weights=(it.ravel() ** 2 * v), minlength=n)
     s_g2 = np.bincount(lab, weights=(g2sum.ravel() * v), minlength=n)
+    s_gx = np.bincount(lab, weights=(gx.ravel() * v), minlength=n)
+    s_gy = np.bincount(lab, weights=(gy.ravel() * v), minlength=n)
     with np.errstate(divide="ignore", invalid="ignore"):
         mean = s_it / cnt
         var_it = np.maximum(s_it2 - cnt * mean * mean, 0.0)
+        # with the mean of It removed, a displacement shows only through the gradient's
+        # variation: a smooth shading ramp (a white bottle's body) has gradient but no variation
+        s_g2 = np.maximum(s_g2 - (s_gx * s_gx + s_gy * s_gy) / cnt, 0.0)
         # grad_floor^2 per pixel keeps flat superpixels from dividing noise by nothing
         xi = np.sqrt(var_it / (s_g2 + cnt * grad_floor ** 2))
         tex = s_g2 / cnt

@@ -46,6 +46,61 @@ def extract_blobs(obj_mask: np.ndarray, strength: np.ndarray, min_area: int) -> 
     return out
 
 
+def merge_across_unmeasured(blobs: list[FloorDetection], labels: np.ndarray, floor_evidence: np.ndarray,
+                            max_gap: int, strength: np.ndarray) -> list[FloorDetection]:
+    """Join blobs one above the other when nothing between them says floor.
+
+    A white bottle's cap and label stand out from a dark carpet, its smooth body between them
+    does not (no texture for parallax, and near the camera it fills its own neighbourhood in the
+    colour model).  Two blobs whose columns overlap by half the narrower one, at most
+    ``max_gap`` px apart vertically, are one object when no superpixel in the gap between them
+    (``labels``: superpixel per pixel, -1 outside; ``floor_evidence`` per superpixel) was
+    measured to be floor."""
+    out = sorted(blobs, key=lambda b: b.bbox[1])
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(out)):
+            for j in range(i + 1, len(out)):
+                a, b = out[i], out[j]
+                top, bot = (a, b) if a.bbox[1] <= b.bbox[1] else (b, a)
+                x0, x1 = max(a.bbox[0], b.bbox[0]), min(a.bbox[2], b.bbox[2])
+                narrow = min(a.bbox[2] - a.bbox[0], b.bbox[2] - b.bbox[0])
+                gap0, gap1 = top.bbox[3], bot.bbox[1]
+                if x1 - x0 < 0.5 * narrow or gap1 - gap0 > max_gap:
+                    continue
+                if gap1 > gap0:
+                    sp = np.unique(labels[gap0:gap1, x0:x1])
+                    sp = sp[sp >= 0]
+                    if len(sp) == 0 or floor_evidence[sp].any():
+                        continue
+                out[i] = _union(a, b, strength)
+                del out[j]
+                merged = True
+                break
+            if merged:
+                break
+    return out
+
+
+def _union(a: FloorDetection, b: FloorDetection, strength: np.ndarray) -> FloorDetection:
+    """One detection covering both blobs (their masks and the gap between them, column-wise)."""
+    x0, y0 = min(a.bbox[0], b.bbox[0]), min(a.bbox[1], b.bbox[1])
+    x1, y1 = max(a.bbox[2], b.bbox[2]), max(a.bbox[3], b.bbox[3])
+    m = np.zeros((y1 - y0, x1 - x0), bool)
+    for d in (a, b):
+        m[d.bbox[1] - y0:d.bbox[3] - y0, d.bbox[0] - x0:d.bbox[2] - x0] |= d.mask
+    # fill each column between its first and last mask pixel: the surface between the parts
+    rows = np.arange(m.shape[0])[:, None]
+    has = m.any(axis=0)
+    first = np.where(has, m.argmax(axis=0), 0)
+    last = np.where(has, m.shape[0] - 1 - m[::-1].argmax(axis=0), -1)
+    m |= (rows >= first) & (rows <= last)
+    cs, _ = cv2.findContours(m.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    c = max(cs, key=cv2.contourArea).reshape(-1, 2) + [x0, y0] if cs else np.zeros((0, 2), int)
+    return FloorDetection((x0, y0, x1, y1), m, c, int(m.sum()), max(a.peak_sigma, b.peak_sigma))
+
+
 def refine_by_colour(det: FloorDetection, rgb: np.ndarray, floor, scale: float, min_novelty: float,
                      min_keep: float = 0.25, grow_px: int = 4) -> None:
     """Fit the blob to its pixels whose colour differs from the floor around them.

@@ -61,6 +61,8 @@ class FloorParams:
     appearance_row_weight: float = 6.0
     appearance_anchor_px: float = 32.0
     appearance_brightness_weight: float = 0.5
+    appearance_floor_min_weight: float = 0.0
+    appearance_broad_exclude: float = 4.0
     # blobs
     blobs_min_area_px: int = 6
     blobs_max_width_m: float = 0.6
@@ -72,6 +74,7 @@ class FloorParams:
     blobs_refine_novelty: float = 5.0
     blobs_split_tall: bool = False
     blobs_close_px: int = 2
+    blobs_merge_gap_px: int = 80
     blobs_max_height_m: float = 0.5
     blobs_min_floor_behind: float = 0.5
     blobs_floor_behind_novelty: float = 5.0

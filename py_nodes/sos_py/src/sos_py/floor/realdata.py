@@ -81,14 +81,18 @@ def fill_with_plane(xyz: np.ndarray, K: tuple[float, float, float, float], seed:
 
 
 def warp_view(xyz: np.ndarray, rgb: np.ndarray, K: tuple[float, float, float, float],
-              centre: np.ndarray, splat: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """The view of the coloured cloud from a camera at ``centre`` (same orientation, optical
-    frame of the cloud), each point drawn as a ``splat`` x ``splat`` square (2 closes the gaps
-    of a view a few % closer), z-buffered.  Returns (RGB image, hole mask: no point landed)."""
+              centre: np.ndarray, splat: int = 1, R: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The view of the coloured cloud from a camera at ``centre`` (in the optical frame of the
+    cloud) turned by ``R`` (its axes as columns in that frame; None: same orientation), each
+    point drawn as a ``splat`` x ``splat`` square (2 closes the gaps of a view a few % closer),
+    z-buffered.  Returns (RGB image, hole mask: no point landed)."""
     fx, fy, cx, cy = K
     h, w = xyz.shape[:2]
     ok = np.isfinite(xyz).all(-1)
     P = xyz[ok].astype(np.float64) - np.asarray(centre, float)
+    if R is not None:
+        P = P @ np.asarray(R, float)          # rows: R^T (X - c)
     col = rgb[ok]
     front = P[:, 2] > 0.05
     P, col = P[front], col[front]
@@ -113,6 +117,100 @@ def warp_view(xyz: np.ndarray, rgb: np.ndarray, K: tuple[float, float, float, fl
     out[v, u] = col[i]
     hit[v, u] = True
     return out, ~hit
+
+
+def rotation_deg(rx: float, ry: float, rz: float) -> np.ndarray:
+    """Rotation by rx, ry, rz degrees about the optical x (right), y (down), z (forward) axes."""
+    a, b, c = np.radians([rx, ry, rz])
+    Rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    Ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
+    Rz = np.array([[np.cos(c), -np.sin(c), 0], [np.sin(c), np.cos(c), 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def standing_objects(xyz: np.ndarray, min_height: float = 0.03, max_height: float = 0.6,
+                     min_px: int = 400, seed: int = 0) -> list[dict]:
+    """Objects standing on the floor in an organised cloud, from its depth alone: the RANSAC
+    floor plane of the lower half, returns 3 cm or more above it (and below ``max_height``:
+    chairs and tables are furniture), connected in the image without a depth jump of 5 cm,
+    ``min_px`` or more pixels.  Each
+    object: bbox (x1, y1 exclusive), pixels, distance (m, camera to the median return), width
+    across (m, the larger extent on the floor) and height (m, 95th percentile above it)."""
+    from .baseline import ransac_plane
+
+    h, w = xyz.shape[:2]
+    ok = np.isfinite(xyz).all(-1)
+    low = ok.copy()
+    low[: h // 2] = False
+    plane = ransac_plane(xyz[low].astype(np.float64), 0.015, 200, np.random.default_rng(seed))
+    if plane is None:
+        return []
+    n, d = plane
+    above = np.full((h, w), -1.0)
+    above[ok] = (xyz[ok].astype(np.float64) @ n + d) * np.sign(d)    # the camera's side is up
+    m = ((above > min_height) & (above < max_height)).astype(np.uint8)
+    # objects touching in the image but apart in depth are two: cut at depth jumps of 5 cm
+    z = np.where(ok, xyz[..., 2], 1e6)
+    jump = np.zeros((h, w), bool)
+    jump[:, 1:] |= ~(np.abs(np.diff(z, axis=1)) < 0.05)
+    jump[1:, :] |= ~(np.abs(np.diff(z, axis=0)) < 0.05)
+    m[jump] = 0
+    m = cv2.morphologyEx(m, cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    k, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    out = []
+    for i in range(1, k):
+        x, y, bw, bh, area = (int(v) for v in stats[i])
+        if area < min_px:
+            continue
+        sel = (lab == i) & ok
+        pts = xyz[sel].astype(np.float64)
+        flat = pts - np.outer(pts @ n + d, n)          # onto the floor plane
+        c = flat - flat.mean(0)
+        ext = np.ptp(c @ np.linalg.svd(c, full_matrices=False)[2][:2].T, axis=0)
+        out.append({"bbox": (x, y, x + bw, y + bh), "pixels": int(area),
+                    "distance_m": round(float(np.median(np.linalg.norm(pts, axis=1))), 3),
+                    "width_m": round(float(ext.max()), 3),
+                    "height_m": round(float(np.percentile(above[sel], 95)), 3)})
+    return out
+
+
+def box_iou(a, b) -> float:
+    """IoU of two boxes (x0, y0, x1, y1), x1/y1 exclusive."""
+    ix = max(0, min(a[2], b[2]) - max(a[0], b[0]))
+    iy = max(0, min(a[3], b[3]) - max(a[1], b[1]))
+    inter = ix * iy
+    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
+    return inter / union if union > 0 else 0.0
+
+
+# hand-held motions between two frames 0.1-0.3 s apart: the earlier camera's centre (m, in the
+# later camera's optical frame) and turn (degrees about x, y, z); each a plausible step of a
+# person carrying a Kinect towards, past or around the objects
+HANDHELD_MOTIONS = {
+    "forward": ((0.01, -0.005, 0.06), (1.0, -1.5, 0.5)),
+    "sideways": ((0.06, 0.01, 0.02), (-0.5, 2.5, -1.0)),
+    "tilt": ((-0.02, 0.02, 0.04), (3.0, 1.0, 1.5)),
+    "back_left": ((-0.04, -0.01, -0.04), (-1.5, -2.0, 0.0)),
+}
+
+
+def real_like_pair(xyz: np.ndarray, rgb: np.ndarray, motion: str | tuple, seed: int = 0,
+                   missing: str = "floor", splat: int = 2, blur_px: tuple = (2.0, 1.0)):
+    """A real-like moving-camera pair from one organised RGB-D frame: frame 2 is the real image,
+    frame 1 the frame seen from the earlier pose (``HANDHELD_MOTIONS`` name or (centre, degrees)),
+    exposed a second time by the realistic Kinect (``sim.camera_model.reexpose``: motion blur,
+    an exposure and white-balance change drawn from its AE/AWB jitter, new Bayer sensor noise).
+    Returns (frame 1, frame 2, K, what reexpose applied)."""
+    from sos_py.sim.camera_model import KinectRealism, reexpose
+
+    centre, deg = HANDHELD_MOTIONS[motion] if isinstance(motion, str) else motion
+    K = intrinsics_of(xyz)
+    src = fill_with_plane(xyz, K)[0] if missing == "floor" else xyz
+    f1, holes = warp_view(src, rgb, K, np.asarray(centre, float), splat, rotation_deg(*deg))
+    if holes.any():      # the border a turn uncovers: the nearest warped colour, not black
+        f1 = cv2.inpaint(f1, holes.astype(np.uint8), 3, cv2.INPAINT_TELEA)
+    f1, applied = reexpose(f1, KinectRealism.from_yaml(True).rgb, seed, blur_px=blur_px)
+    return f1, rgb.copy(), K, applied
 
 
 def score_blobs(objects: list[dict], masks: dict[str, np.ndarray], shape: tuple[int, int],

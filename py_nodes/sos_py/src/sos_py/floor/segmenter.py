@@ -16,7 +16,7 @@ import numpy as np
 from sos_py.common.camera import DistortionError, PinholeCamera, rectifier
 
 from . import motion, mrf, objects
-from .appearance import FloorColour, chroma_features, superpixel_means
+from .appearance import FloorColour, band_novelty, chroma_features, superpixel_means
 from .depth_objects import depth_objects
 from .objects import FloorDetection
 from .params import FloorParams
@@ -45,6 +45,7 @@ class SegmentationResult:
     zeff: np.ndarray | None = None            # error in noise units, capped by the apparent height
     z_par: np.ndarray | None = None           # the homography error's part of zeff
     floor: object | None = None               # appearance.FloorColour of frame 2 (processing scale)
+    floor_evidence: np.ndarray | None = None  # per superpixel: measured to be floor
     exposure_gain: float = 1.0                # frame 2's exposure over frame 1's, measured
     rgb2: np.ndarray | None = None            # frame 2 as segmented (rectified): the pixels of bbox/mask
     depth2: np.ndarray | None = None          # its depth, rectified alike (nearest)
@@ -88,7 +89,7 @@ def exposure_gain(a: np.ndarray, b: np.ndarray, valid: np.ndarray | None = None,
     if ok.sum() < 100:
         return 1.0
     if paired:
-        g = float(np.median(b[ok] / a[ok]))
+        g = float(np.median(b[ok][::3] / a[ok][::3]))     # a third of the pixels: precise enough
     else:
         g = float(b[ok].mean() / max(a[ok].mean(), 1e-6))
     return float(np.clip(g, 0.25, 4.0)) if np.isfinite(g) else 1.0
@@ -373,9 +374,13 @@ class FloorSegmenter:
         nsp = int(labels_roi.max()) + 1
         res.timings["superpixels_ms"] = (time.thread_time() - t) * 1e3
         t = time.thread_time()
-        xi, weight, inside = self._homography_error(wk, H, tr, labels_roi, nsp)
-        z_par, z_eff, z_app, floor, weight = self._unaries(wk, H, T_c2_c1, xi, weight, labels_roi,
-                                                                 nsp, res)
+        xi, weight, inside, verified = self._homography_error(wk, H, tr, labels_roi, nsp)
+        weight0 = weight
+        # floor candidates for the colour model: texture to measure parallax on, or a KLT track
+        # that verifies the floor homography
+        measured = (weight >= self.p.appearance_floor_min_weight) | verified
+        z_par, z_eff, z_app, floor, weight = self._unaries(wk, H, T_c2_c1, xi, weight, measured,
+                                                           labels_roi, nsp, res)
         weight = np.where(inside, weight, 1.0)     # the rectified image's empty corners are floor
         z_eff = np.where(inside, z_eff, 0.0)
         res.timings["residual_ms"] = (time.thread_time() - t) * 1e3
@@ -385,6 +390,9 @@ class FloorSegmenter:
         x = mrf.graph_cut(z_eff, weight, pairs, boundary, 1.0, p.mrf_tau, p.mrf_lambda, p.mrf_contrast)
         res.timings["graphcut_ms"] = (time.thread_time() - t) * 1e3
         res.labels, res.sp_object, res.xi = labels, x, xi
+        # what says floor: texture enough for a parallax measurement (or a verifying track), and
+        # neither parallax nor colour
+        res.floor_evidence = (((weight0 >= 0.5) | verified) & (z_eff < 0.5 * p.mrf_tau) & (x == 0))
         res.z_par, res.floor = z_par, floor
 
     def _homography_error(self, wk: _Work, H, tr, labels_roi, nsp):
@@ -423,6 +431,12 @@ class FloorSegmenter:
         p2_roi = tr.p2 - [0, top]
         inroi = p2_roi[:, 1] >= 0
         xi_t, n_t = mrf.track_residual(labels_roi, nsp, p2_roi[inroi], r_tr[inroi])
+        # superpixels where a KLT track verifies the floor homography
+        inl = inroi & (r_tr < p.tracks_ransac_px * s)
+        q = np.round(p2_roi[inl]).astype(int)
+        q[:, 0] = np.clip(q[:, 0], 0, ww - 1)
+        q[:, 1] = np.clip(q[:, 1], 0, hh - top - 1)
+        verified = np.bincount(labels_roi[q[:, 1], q[:, 0]], minlength=nsp) > 0
         # tracks are sparse but exact; blend them in proportion to their count
         wt = p.residual_track_weight * n_t
         xi = np.where(np.isfinite(xi_t), (np.nan_to_num(xi_d) + wt * np.nan_to_num(xi_t)) / (1 + wt), xi_d)
@@ -434,11 +448,13 @@ class FloorSegmenter:
         else:
             cnt = np.maximum(np.bincount(labels_roi.ravel(), minlength=nsp), 1)
             inside = np.bincount(labels_roi.ravel(), weights=wk.valid[top:].ravel(), minlength=nsp) / cnt > 0.5
-        return xi, weight, inside
+        return xi, weight, inside, verified
 
-    def _unaries(self, wk: _Work, H, T_c2_c1, xi, weight, labels_roi, nsp, res):
+    def _unaries(self, wk: _Work, H, T_c2_c1, xi, weight, measured, labels_roi, nsp, res):
         """The homography error in noise units, capped by the apparent height it means, and the
-        colour novelty: (z_par, z_eff, z_app, appearance.FloorColour or None, unary weight)."""
+        colour novelty: (z_par, z_eff, z_app, appearance.FloorColour or None, unary weight).
+        ``measured``: superpixels whose parallax was measured (floor candidates for the colour
+        model)."""
         p, s, top = self.p, wk.s, wk.roi_top
         hh, ww = wk.g2.shape
         good = np.isfinite(xi) & (weight > 0.5)
@@ -464,15 +480,25 @@ class FloorSegmenter:
         floor = None
         if p.appearance_weight > 0:
             mean_rgb = superpixel_means(wk.im2[top:], labels_roi, nsp, cnt)
-            floor = FloorColour.fit(mean_rgb, cu, cv, z_eff < 0.5 * p.mrf_tau, p.appearance_neighbours,
+            # the floor to compare with: superpixels whose measured parallax says floor (a white
+            # bottle's body has no parallax to measure, and near the camera it would fill the
+            # neighbourhood of its own superpixels)
+            floorish = (z_eff < 0.5 * p.mrf_tau) & measured
+            if p.appearance_broad_exclude > 0:
+                # nor what is far from the floor's broad look (a big object fills its own
+                # neighbourhood): the local model compares it with the floor around it
+                floorish &= band_novelty(chroma_features(mean_rgb), cv, floorish, p.mrf_band_superpixels,
+                                         p.appearance_min_spread) < p.appearance_broad_exclude
+            floor = FloorColour.fit(mean_rgb, cu, cv, floorish, p.appearance_neighbours,
                                     p.appearance_row_weight, p.appearance_min_spread,
                                     p.appearance_anchor_px * s, p.appearance_brightness_weight)
         if floor is not None:
             z_app = floor.novelty(chroma_features(mean_rgb), cu, cv)
             z_col = p.appearance_weight * z_app * p.mrf_tau / p.appearance_tau
             # texture makes the homography error reliable, not the colour: a uniformly coloured
-            # object is novel without texture
-            weight = np.where(z_col > z_eff, np.maximum(weight, 1.0), weight)
+            # object is novel without texture (but a colour like the floor's says little where
+            # there is no texture to measure parallax on: such a superpixel follows its neighbours)
+            weight = np.where(z_col > z_eff, np.maximum(weight, np.clip(z_col / p.mrf_tau, 0, 1)), weight)
             z_eff = np.maximum(z_eff, z_col)
         res.h_app, res.z_app, res.zeff = h_app, z_app, z_eff
         return z_par, z_eff, z_app, floor, weight
@@ -510,6 +536,11 @@ class FloorSegmenter:
             obj = cv2.morphologyEx(obj, cv2.MORPH_CLOSE, k)
             res.object_mask = obj.astype(bool)
         blobs = objects.extract_blobs(obj, strength, p.blobs_min_area_px)
+        if p.blobs_merge_gap_px > 0 and T_bo is None:
+            # hand-held: nothing metric tells an object's parts apart from two objects
+            lab_f = labels if s == 1.0 else cv2.resize(labels, (w_full, h_full), interpolation=cv2.INTER_NEAREST)
+            blobs = objects.merge_across_unmeasured(blobs, lab_f, res.floor_evidence,
+                                                    p.blobs_merge_gap_px, strength)
         if T_bo is not None and p.blobs_split_tall:
             blobs, obj = _split_tall(blobs, obj, strength, objects.horizon_row(cam, T_bo), p.blobs_min_area_px)
             res.object_mask = obj.astype(bool)
