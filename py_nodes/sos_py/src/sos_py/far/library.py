@@ -26,7 +26,7 @@ from .train import Sample
 DISTANCES_M = (5.0, 5.75, 6.5, 7.25, 8.0)
 NEAR_DISTANCES_M = (2.5, 3.0, 3.5, 4.0, 4.5)
 MARGIN_PX = 2
-CACHE_VERSION = 1
+CACHE_VERSION = 2        # 2: the camera (ideal / realistic, rectified) is part of the key
 
 
 def _sim():
@@ -47,18 +47,29 @@ def symmetry(name: str) -> str:
     return objects.get_class(name).symmetry
 
 
-def render_blob(name: str, distance: float, azimuth_deg: float, noise: bool = True):
-    """(rgb crop, mask crop) of one object seen from ``distance`` m, or None if not visible."""
+def render_blob(name: str, distance: float, azimuth_deg: float, noise: bool = True,
+                realistic: bool | None = None):
+    """(rgb crop, mask crop) of one object seen from ``distance`` m, or None if not visible.
+    ``realistic``: the simulated Kinect (None: kinect.yaml's). A realistic frame is rectified
+    first (``common.camera.rectify``), as the floor detector's frames are: the far guess crops
+    its blobs from those."""
+    from sos_py.common.camera import rectify
+
     _, world = _sim()
-    fr = world.render_object_view(name, float(distance), float(azimuth_deg), noise=noise)
-    m = fr.seg == 1
+    fr = world.render_object_view(name, float(distance), float(azimuth_deg), noise=noise,
+                                  realistic=realistic)
+    rgb, seg = fr.rgb, fr.seg
+    if np.any(fr.distortion):
+        rgb = rectify(rgb, fr.camera, fr.distortion, "rgb")
+        seg = rectify(seg, fr.camera, fr.distortion, "labels")
+    m = seg == 1
     if not m.any():
         return None
     ys, xs = np.nonzero(m)
     h, w = m.shape
     y0, y1 = max(0, ys.min() - MARGIN_PX), min(h, ys.max() + 1 + MARGIN_PX)
     x0, x1 = max(0, xs.min() - MARGIN_PX), min(w, xs.max() + 1 + MARGIN_PX)
-    return np.ascontiguousarray(fr.rgb[y0:y1, x0:x1]), m[y0:y1, x0:x1].astype(np.uint8)
+    return np.ascontiguousarray(rgb[y0:y1, x0:x1]), m[y0:y1, x0:x1].astype(np.uint8)
 
 
 def stored_yaw(azimuth_deg: float) -> float:
@@ -66,10 +77,15 @@ def stored_yaw(azimuth_deg: float) -> float:
 
 
 def render_views(names, azimuths_deg, distances_m, cache: Path | None = None, log=print,
-                 near_fallback: bool = True) -> tuple[list[Sample], dict]:
-    """Samples for every (object, azimuth, distance); cached by the request's hash."""
+                 near_fallback: bool = True, realistic: bool | None = None) -> tuple[list[Sample], dict]:
+    """Samples for every (object, azimuth, distance); cached by the request's hash (camera
+    included; ``realistic`` None: kinect.yaml's realism)."""
+    from sos_py.sim.camera_model import KinectRealism
+
+    realistic = KinectRealism.from_yaml(realistic).enabled
     names, az, dist = list(names), [float(a) for a in azimuths_deg], [float(d) for d in distances_m]
-    key = hashlib.sha1(json.dumps([CACHE_VERSION, names, az, dist, near_fallback]).encode()).hexdigest()[:12]
+    key = hashlib.sha1(json.dumps([CACHE_VERSION, names, az, dist, near_fallback, realistic]
+                                  ).encode()).hexdigest()[:12]
     path = Path(cache) / f"library_views_{key}.npz" if cache else None
     if path and path.is_file():
         return _load_cache(path)
@@ -78,7 +94,7 @@ def render_views(names, azimuths_deg, distances_m, cache: Path | None = None, lo
         got = []
         for a in az:
             for d in dist:
-                b = render_blob(n, d, a)
+                b = render_blob(n, d, a, realistic=realistic)
                 rendered += 1
                 if b is not None and int(b[1].sum()) >= F.MIN_MASK_PX:
                     got.append(Sample(n, stored_yaw(a), b[0], b[1]))
@@ -86,13 +102,14 @@ def render_views(names, azimuths_deg, distances_m, cache: Path | None = None, lo
             closer.append(n)
             for a in az:
                 for d in NEAR_DISTANCES_M:
-                    b = render_blob(n, d, a)
+                    b = render_blob(n, d, a, realistic=realistic)
                     rendered += 1
                     if b is not None and int(b[1].sum()) >= F.MIN_MASK_PX:
                         got.append(Sample(n, stored_yaw(a), b[0], b[1]))
         samples.extend(got)
         log(f"far library: {n}: {len(got)} usable views")
     meta = {"source": "sos_py.sim.world.render_object_view (640x480 Kinect, mast height and tilt)",
+            "camera": "realistic (rectified)" if realistic else "ideal",
             "objects": names, "azimuths_deg": az, "distances_m": dist, "rendered": rendered,
             "rendered_closer_m": {"objects": closer, "distances_m": list(NEAR_DISTANCES_M)}}
     if path:

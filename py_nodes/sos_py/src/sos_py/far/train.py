@@ -22,6 +22,8 @@ from scipy.special import logsumexp
 from sklearn.decomposition import PCA
 from sklearn.mixture import GaussianMixture
 
+from sos_py.sim.camera_model import add_camera_argument, camera_choice
+
 from . import features as F
 from .model import FarModel, ModelError
 from .pose import DICT_SIZE, normalize_crop
@@ -302,6 +304,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--n-aug", type=int, default=None, help="far views synthesized per image")
     p.add_argument("--orientations", type=int, default=18, help="--library: T orientations")
     p.add_argument("--seed", type=int, default=0)
+    add_camera_argument(p)   # --library: the simulated Kinect of the renders
     return p
 
 
@@ -320,13 +323,15 @@ def config_from_args(args) -> TrainConfig:
     return cfg
 
 
-def library_samples(orientations: int, log=print) -> tuple[list[Sample], dict]:
-    """The simulator's object library at T orientations and 5 distances (5-8 m), cached."""
+def library_samples(orientations: int, log=print, realistic: bool | None = None
+                    ) -> tuple[list[Sample], dict]:
+    """The simulator's object library at T orientations and 5 distances (5-8 m), cached;
+    ``realistic``: the simulated Kinect (None: kinect.yaml's realism)."""
     from sos_py.common.config import workspace_root
     from . import library
     az = [360.0 * t / orientations for t in range(orientations)]
     return library.render_views(library.object_names(), az, library.DISTANCES_M,
-                                cache=workspace_root() / "out" / "far", log=log)
+                                cache=workspace_root() / "out" / "far", log=log, realistic=realistic)
 
 
 # renders are far views already: jitter only; fewer views per object than COIL, so more
@@ -339,7 +344,7 @@ def main(argv: list[str]) -> int:
     cfg = config_from_args(args)
     try:
         if args.library:
-            samples, prov = library_samples(args.orientations)
+            samples, prov = library_samples(args.orientations, realistic=camera_choice(args.camera))
             for k_, v_ in LIBRARY_CONFIG.items():
                 setattr(cfg, k_, v_ if args.n_aug is None or k_ != "n_aug" else args.n_aug)
         else:

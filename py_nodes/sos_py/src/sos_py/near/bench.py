@@ -22,8 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
+from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
+
 from .tools import ToolError, run_tool
-from .train import out_dir, render_training_set, train
+from .train import camera_tag, out_dir, render_training_set, train
 
 TABLE1 = ("sift3d", "harris3d", "subsample2cm", "subsample1cm")
 PAPER_T1 = {"sift3d": 78.23, "harris3d": 71.4, "subsample2cm": 86.5, "subsample1cm": 91.43}
@@ -89,6 +91,7 @@ def main(argv: list[str]) -> int:
                     help="OpenMP threads per recognition; on a shared 2-core machine one thread "
                          "is faster than two (idle spinning of the second)")
     ap.add_argument("--seed", type=int, default=1)
+    add_camera_argument(ap)
     args = ap.parse_args(argv)
     svm_args = [] if args.svm_grid else ["--C", "10", "--gamma", "0.5"]
     skip = set(filter(None, args.skip.split(",")))
@@ -101,14 +104,17 @@ def main(argv: list[str]) -> int:
         if unknown:
             print(f"sos bench recognition: unknown objects {unknown}", file=sys.stderr)
             return 2
+        realistic = KinectRealism.from_yaml(camera_choice(args.camera)).enabled
         root = out_dir() / "bench"
-        tag = f"{len(classes)}c"
+        tag = f"{len(classes)}c_{camera_tag(realistic)}"
         train_dir = render_training_set(root / f"train_{tag}_{args.train_views}", classes,
-                                        args.train_views, args.seed, prefix="train")
+                                        args.train_views, args.seed, prefix="train",
+                                        realistic=realistic)
         test_dir = render_training_set(root / f"test_{tag}_{args.test_views}", classes,
-                                       args.test_views, args.seed + 1000, prefix="test")
+                                       args.test_views, args.seed + 1000, prefix="test",
+                                       realistic=realistic)
         models = root / f"models_{tag}"
-        result: dict = {"classes": classes, "threads": args.threads,
+        result: dict = {"camera": camera_tag(realistic), "classes": classes, "threads": args.threads,
                         "train_views_per_object": args.train_views,
                         "test_views_per_object": args.test_views, "words": args.words}
 
@@ -156,7 +162,7 @@ def main(argv: list[str]) -> int:
                 for c in classes:
                     starts = [(float(rng.uniform(1.3, 2.0)), float(rng.uniform(0, 360)))
                               for _ in range(args.sequences)]
-                    render_sequences(seq_dir, c, starts, shift, 6, rng)
+                    render_sequences(seq_dir, c, starts, shift, 6, rng, realistic=realistic)
                 curve = []
                 for k in range(1, 7):
                     r = bench(model, seq_dir, k, tag=seq_dir.name, threads=args.threads)
@@ -176,7 +182,7 @@ def main(argv: list[str]) -> int:
                     starts = [(float(rng.uniform(1.3, 2.0)),
                                float(base + 180.0 * (i % 2) + rng.uniform(-10, 10)))
                               for i in range(args.slim_sequences)]
-                    render_sequences(seq_dir, c, starts, 5.0, 6, rng)
+                    render_sequences(seq_dir, c, starts, 5.0, 6, rng, realistic=realistic)
                 # sos_near_bench needs >= 2 class folders: the slim set has several
                 slim_curve = []
                 for k in range(1, 7):

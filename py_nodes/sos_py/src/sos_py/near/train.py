@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sos_py.common.config import workspace_root
+from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
 
 from .tools import ToolError, run_tool
 
@@ -26,13 +27,19 @@ def out_dir() -> Path:
 
 
 def render_training_set(root: Path, classes: list[str] | None, n_per_class: int, seed: int,
-                        prefix: str = "view") -> Path:
+                        prefix: str = "view", realistic: bool | None = None) -> Path:
+    """Rendered views in ``root``; ``realistic``: the simulated Kinect (None: kinect.yaml's)."""
     from .views import library_classes, render_views, sample_views
     classes = classes or library_classes()
     views = sample_views(classes, n_per_class, np.random.default_rng(seed), prefix=prefix)
     print(f"rendering {len(views)} views of {len(classes)} objects into {root}")
-    render_views(root, views)
+    render_views(root, views, realistic=realistic)
     return root
+
+
+def camera_tag(realistic: bool) -> str:
+    """The camera in the name of rendered-data folders, so the two cameras' views never mix."""
+    return "realistic" if realistic else "ideal"
 
 
 def train(data: Path, model: Path, keypoints: str = "subsample1cm", descriptor: str = "pfhrgb",
@@ -55,6 +62,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--descriptor", choices=DESCRIPTORS, default="pfhrgb")
     ap.add_argument("--words", type=int, default=100, help="vocabulary size")
     ap.add_argument("--seed", type=int, default=1)
+    add_camera_argument(ap)
     args = ap.parse_args(argv)
     if args.views < 2 or args.words < 2:
         print("sos train near: --views and --words must be at least 2", file=sys.stderr)
@@ -63,8 +71,10 @@ def main(argv: list[str]) -> int:
         data = args.data
         if data is None:
             classes = args.classes.split(",") if args.classes else None
-            data = render_training_set(out_dir() / "data" / f"train_{args.views}_s{args.seed}",
-                                       classes, args.views, args.seed)
+            realistic = KinectRealism.from_yaml(camera_choice(args.camera)).enabled
+            data = render_training_set(out_dir() / "data" / f"train_{args.views}_s{args.seed}_"
+                                       f"{camera_tag(realistic)}", classes, args.views, args.seed,
+                                       realistic=realistic)
         elif not data.is_dir():
             print(f"sos train near: {data} is not a directory", file=sys.stderr)
             return 1

@@ -60,8 +60,9 @@ def crop_frame(frame, margin: float = 0.6, min_px: int = 24):
     return xyz, rgb
 
 
-def render_views(out_dir: Path, views: list[View], log=print) -> int:
-    """Render each view to ``out_dir/<class>/<name>.pcd``; returns how many were written."""
+def render_views(out_dir: Path, views: list[View], log=print, realistic: bool | None = None) -> int:
+    """Render each view to ``out_dir/<class>/<name>.pcd``; returns how many were written.
+    ``realistic``: the simulated Kinect (None: kinect.yaml's realism)."""
     _, render = _sim()
     written = 0
     for i, v in enumerate(views):
@@ -69,7 +70,7 @@ def render_views(out_dir: Path, views: list[View], log=print) -> int:
         if path.exists():
             written += 1
             continue
-        frame = render(v.class_name, v.distance, v.azimuth_deg)
+        frame = render(v.class_name, v.distance, v.azimuth_deg, realistic=realistic)
         crop = crop_frame(frame)
         if crop is None:
             continue
@@ -96,7 +97,7 @@ def sample_views(classes: list[str], n_per_class: int, rng: np.random.Generator,
 
 def render_sequences(out_dir: Path, class_name: str, starts: list[tuple[float, float]],
                      shift_deg: float, n_frames: int, rng: np.random.Generator,
-                     step_m: float = 0.05, odom_sigma=(0.01, 0.5)) -> int:
+                     step_m: float = 0.05, odom_sigma=(0.01, 0.5), realistic: bool | None = None) -> int:
     """Approach sequences: from each (distance, azimuth) start the robot moves ``step_m``
     closer and ``shift_deg`` around the object per frame (001 III-E, Fig. 7). The stored pose
     carries odometry drift (sigma m, deg per frame) that ICP has to correct."""
@@ -116,7 +117,7 @@ def render_sequences(out_dir: Path, class_name: str, starts: list[tuple[float, f
             if path.exists():
                 written += 1
                 continue
-            frame = render(class_name, d, az)
+            frame = render(class_name, d, az, realistic=realistic)
             crop = crop_frame(frame)
             if crop is None:
                 continue
