@@ -25,10 +25,6 @@ floor:
     min_motion_px: 0.5        # px, median track motion below this = no motion (no odometry); 0.1..3
     min_baseline_m: 0.02      # m, odometry translation below this = no parallax; 0.005..0.2
     fallback_floor_fraction: 0.6  # lower image fraction taken as floor when the mount is unknown; 0.2..0.8
-  distortion:                 # images come with camera_info.D and are rectified first (common.camera.rectify)
-    check_ratio: 1.5          # D does not match the images when the floor tracks fit a homography this
-                              # many times worse rectified than raw (0 = no check); 1.2..5
-    check_min_px: 0.5         # px, ...and worse than this (noise-level fits agree anyway); 0.2..3
   residual:
     mode: photometric         # photometric = RMS normal flow of the pre-warped frame; grid = LK on a pixel grid
     grid_step_px: 4           # px between grid points; 2..8

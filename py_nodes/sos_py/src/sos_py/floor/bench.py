@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from dataclasses import asdict
@@ -21,6 +22,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from sos_py.common.camera import rectify
 from sos_py.near.tools import ToolError
 from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
 
@@ -143,14 +145,16 @@ def _pose(x, y, yaw):
     return T
 
 
-def object_rows(f2, truth, T_base_optical, score):
-    """Per visible object: distance from the camera, height, and the score's match."""
+def object_rows(f2, truth, T_base_optical, score, seg=None):
+    """Per visible object: distance from the camera, height, and the score's match; ``seg``:
+    the labels the score used (default the frame's own)."""
     T_bw = np.linalg.inv(f2.T_world_base)
     cam_xy = T_base_optical[:2, 3]
     by_id = {s.obj_id: s for s in score.objects}
+    seg = f2.seg if seg is None else seg
     rows = []
     for o in truth:
-        vis = int((f2.seg == o.id).sum())
+        vis = int((seg == o.id).sum())
         if vis < MIN_VISIBLE_PX or o.id not in by_id:
             continue
         pb = T_bw @ [o.x, o.y, 0.0, 1.0]
@@ -243,7 +247,7 @@ def print_table(name: str, s: dict) -> None:
               f"{f(b['loc_error_m_median'], '%6.3f')}")
 
 
-def main(argv: list[str]) -> int:
+def _parse(argv):
     ap = argparse.ArgumentParser(prog="sos bench segmentation", description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", default="1-3", help="arena seeds, e.g. 1,2,5-8 (default 1-3)")
     ap.add_argument("--pairs", type=int, default=4, help="frame pairs per arena (default 4)")
@@ -261,9 +265,98 @@ def main(argv: list[str]) -> int:
                     "fallback, or cpp when built (auto, default)")
     ap.add_argument("--json", required=True, help="output JSON")
     add_camera_argument(ap)
-    a = ap.parse_args(argv)
+    ap.set_defaults(camera="both")
+    ap.add_argument("--both-cameras", dest="camera", action="store_const", const="both",
+                    help="kinect.yaml's camera and the other one, side by side (the default)")
+    return ap.parse_args(argv)
+
+
+def _sensors(choice: str) -> list:
+    """The cameras to run: kinect.yaml's first (its figures are the top-level ones)."""
+    if choice != "both":
+        return [KinectRealism.from_yaml(camera_choice(choice))]
+    default = KinectRealism.from_yaml()
+    return [default, default.with_enabled(not default.enabled)]
+
+
+def _run_camera(sensor, seeds, configs, a, depth_impl, t_start):
+    """Every configuration and the depth baseline on this camera's pairs: per-config rows and
+    frames, the baseline's, and the baseline's method."""
+    rows = {k: [] for k in configs}
+    frames = {k: [] for k in configs}
+    rows_d, frames_d, method_d = [], [], None
+    for seed in seeds:
+        for f1, f2, o1, o2, truth, T_bo in make_pairs(seed, a.pairs, a.baseline, a.extra_small, sensor):
+            T1, T2 = _pose(*o1) @ T_bo, _pose(*o2) @ T_bo
+            T_c2_c1 = np.linalg.inv(T2) @ T1
+            txy = truth_base_xy(f2, truth)
+            # the segmenter's pixels are rectified (camera_info.D): the truth's labels alike
+            seg2 = rectify(f2.seg, f2.camera, f2.distortion, "labels")
+            ids = np.where(seg2 > 0, seg2, 0)
+            for name, p in configs.items():
+                seg = FloorSegmenter(p, f2.camera, distortion=f2.distortion)
+                r = seg.segment(f1.rgb, f2.rgb, T_c2_c1, T_bo, f2.depth, _pose(*o2))
+                sc = score_frame([(o.bbox, o.mask) for o in r.objects],
+                                 [o.ground_xy for o in r.objects], ids, txy)
+                rows[name].extend(object_rows(f2, truth, T_bo, sc, seg2))
+                frames[name].append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
+                                     "ms": r.ms, "diagnostic": r.diagnostic, "n_objects": len(r.objects)})
+            if not a.no_depth:
+                # the near library's clusters of the raw cloud, scored on the raw labels
+                cl, method_d, ms = run_depth_baseline(f2.depth, f2.rgb, f2.camera, T_bo, depth_impl)
+                raw = np.where(f2.seg > 0, f2.seg, 0)
+                sc = score_frame([(c.bbox, c.mask) for c in cl], [c.ground_xy for c in cl], raw, txy)
+                rows_d.extend(object_rows(f2, truth, T_bo, sc))
+                frames_d.append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
+                                 "ms": ms})
+        print(f"{_camera_name(sensor)} camera, seed {seed}: {len(frames['default'])} frames so far "
+              f"({time.time() - t_start:.0f} s)", file=sys.stderr)
+    return rows, frames, rows_d, frames_d, method_d
+
+
+def _camera_name(sensor) -> str:
+    return "realistic" if sensor.enabled else "ideal"
+
+
+def _depth_impl(a) -> tuple[str, str]:
+    """(implementation of the depth baseline, error message or '')."""
+    if a.no_depth or a.depth_impl == "python":
+        return a.depth_impl, ""
+    why = cpp_status()
+    if why and a.depth_impl == "cpp":
+        return "", why
+    if why:
+        print(f"sos bench segmentation: depth baseline falls back to Python: {why}", file=sys.stderr)
+        return "python", ""
+    return "cpp", ""
+
+
+def _summaries(name, configs, rows, frames, rows_d, frames_d, method_d, ref, no_depth) -> dict:
+    out = {"floor": {}, "depth_baseline": None}
+    for k in configs:
+        s = summarize(rows[k], frames[k])
+        s["reference_slic_ms"] = ref
+        s["targets"] = targets(rows[k], s)
+        if k != "default":
+            s["params_changed"] = VARIANTS[k]
+        out["floor"][k] = s
+        print_table(f"{name} camera: floor segmentation [{k}]", s)
+    if not no_depth:
+        s = summarize(rows_d, frames_d)
+        s["reference_slic_ms"] = ref
+        s["targets"] = targets(rows_d, s)
+        s["method"] = method_d
+        s["timing"] = ("CPU time: this thread + the sos_clusters process (start-up and PCD file "
+                       "included)" if method_d == CPP_METHOD else "CPU thread time")
+        out["depth_baseline"] = s
+        print_table(f"{name} camera: depth-only baseline (RANSAC plane + Euclidean clusters) by {method_d}", s)
+    return out
+
+
+def main(argv: list[str]) -> int:
+    a = _parse(argv)
     try:
-        sensor = KinectRealism.from_yaml(camera_choice(a.camera))
+        sensors = _sensors(a.camera)
         seeds = parse_seeds(a.seeds)
         params = FloorParams.load(a.params)
         if a.set:
@@ -283,82 +376,41 @@ def main(argv: list[str]) -> int:
     except ImportError as e:
         print(f"sos bench segmentation: the simulator is not available ({e})", file=sys.stderr)
         return 3
-    depth_impl = a.depth_impl
-    if not a.no_depth and depth_impl != "python":
-        why = cpp_status()
-        if why and depth_impl == "cpp":
-            print(f"sos bench segmentation: {why}", file=sys.stderr)
-            return 3
-        if why:
-            print(f"sos bench segmentation: depth baseline falls back to Python: {why}",
-                  file=sys.stderr)
-            depth_impl = "python"
-        else:
-            depth_impl = "cpp"
+    depth_impl, why = _depth_impl(a)
+    if why:
+        print(f"sos bench segmentation: {why}", file=sys.stderr)
+        return 3
     cv2.setNumThreads(1)
     configs = {"default": params}
     for v in variants:
         d = asdict(params)
         d.update(VARIANTS[v])
         configs[v] = FloorParams(**d)
-    rows = {k: [] for k in configs}
-    frames = {k: [] for k in configs}
-    rows_d, frames_d = [], []
-    method_d = None
     ref = reference_slic_ms()
     t_start = time.time()
-    for seed in seeds:
-        for f1, f2, o1, o2, truth, T_bo in make_pairs(seed, a.pairs, a.baseline, a.extra_small, sensor):
-            T1, T2 = _pose(*o1) @ T_bo, _pose(*o2) @ T_bo
-            T_c2_c1 = np.linalg.inv(T2) @ T1
-            txy = truth_base_xy(f2, truth)
-            ids = np.where(f2.seg > 0, f2.seg, 0)
-            for name, p in configs.items():
-                seg = FloorSegmenter(p, f2.camera)
-                r = seg.segment(f1.rgb, f2.rgb, T_c2_c1, T_bo, f2.depth, _pose(*o2))
-                sc = score_frame([(o.bbox, o.mask) for o in r.objects],
-                                 [o.ground_xy for o in r.objects], ids, txy)
-                rows[name].extend(object_rows(f2, truth, T_bo, sc))
-                frames[name].append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
-                                     "ms": r.ms, "diagnostic": r.diagnostic, "n_objects": len(r.objects)})
-            if not a.no_depth:
-                try:
-                    cl, method_d, ms = run_depth_baseline(f2.depth, f2.rgb, f2.camera, T_bo,
-                                                          depth_impl)
-                except ToolError as e:
-                    print(f"sos bench segmentation: depth baseline: {e}", file=sys.stderr)
-                    return 3
-                sc = score_frame([(c.bbox, c.mask) for c in cl], [c.ground_xy for c in cl], ids, txy)
-                rows_d.extend(object_rows(f2, truth, T_bo, sc))
-                frames_d.append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
-                                 "ms": ms})
-        print(f"seed {seed}: {len(frames['default'])} frames so far ({time.time() - t_start:.0f} s)",
-              file=sys.stderr)
     out = {"command": "sos bench segmentation " + " ".join(argv), "seeds": seeds, "pairs_per_seed": a.pairs,
            "baseline_m": a.baseline, "extra_small_objects": a.extra_small, "reference_slic_640x480_10it_ms": ref,
-           "timing": "CPU thread time of one segmentation (one core, cv2 single-threaded)",
-           "camera": "realistic" if sensor.enabled else "ideal",
-           "floor": {}, "depth_baseline": None}
-    for name in configs:
-        s = summarize(rows[name], frames[name])
-        s["reference_slic_ms"] = ref
-        s["targets"] = targets(rows[name], s)
-        if name != "default":
-            s["params_changed"] = VARIANTS[name]
-        out["floor"][name] = s
-        print_table(f"floor segmentation [{name}]", s)
-    if not a.no_depth:
-        s = summarize(rows_d, frames_d)
-        s["reference_slic_ms"] = ref
-        s["targets"] = targets(rows_d, s)
-        s["method"] = method_d
-        s["timing"] = ("CPU time: this thread + the sos_clusters process (start-up and PCD file "
-                       "included)" if method_d == CPP_METHOD else "CPU thread time")
-        out["depth_baseline"] = s
-        print_table(f"depth-only baseline (RANSAC plane + Euclidean clusters) by {method_d}", s)
-    print(f"\nreference: SLIC 640x480 10 iterations = {ref:.0f} ms here (the issue quotes ~90 ms)")
-    t = out["floor"]["default"]["targets"]
-    print("targets:", json.dumps(t, default=lambda v: round(v, 3)))
+           "timing": "CPU thread time of one segmentation (one core, cv2 single-threaded; the "
+                     "rectification of the two frames and the depth included)",
+           "load_average": list(os.getloadavg()), "cameras": {}}
+    for sensor in sensors:
+        name = _camera_name(sensor)
+        try:
+            res = _run_camera(sensor, seeds, configs, a, depth_impl, t_start)
+        except ToolError as e:
+            print(f"sos bench segmentation: depth baseline: {e}", file=sys.stderr)
+            return 3
+        out["cameras"][name] = _summaries(name, configs, *res, ref, a.no_depth)
+    first = _camera_name(sensors[0])
+    out["camera"] = first                     # the top-level figures are kinect.yaml's camera's
+    out["floor"] = out["cameras"][first]["floor"]
+    out["depth_baseline"] = out["cameras"][first]["depth_baseline"]
+    out["load_average_end"] = list(os.getloadavg())
+    print(f"\nreference: SLIC 640x480 10 iterations = {ref:.0f} ms here (the issue quotes ~90 ms); "
+          f"load average {out['load_average'][0]:.1f} -> {out['load_average_end'][0]:.1f}")
+    for name, c in out["cameras"].items():
+        print(f"targets ({name} camera):", json.dumps(c["floor"]["default"]["targets"],
+                                                      default=lambda v: round(v, 3)))
     Path(a.json).parent.mkdir(parents=True, exist_ok=True)
     with open(a.json, "w") as f:
         json.dump(out, f, indent=1, default=float)

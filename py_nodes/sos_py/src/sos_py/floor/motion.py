@@ -213,16 +213,3 @@ def fit_planar_motion(tracks: Tracks, sel: np.ndarray, K: np.ndarray, T_base_opt
     res = np.linalg.norm(r.fun.reshape(-1, 2), axis=1)
     return r.x, res
 
-
-def homography_fit_residual(p1: np.ndarray, p2: np.ndarray, ransac_px: float) -> float:
-    """Median residual (px) of the RANSAC homography p1 -> p2 over its inliers, refitted on them;
-    inf when no homography fits."""
-    if len(p1) < 8:
-        return float("inf")
-    H, inl = cv2.findHomography(p1, p2, cv2.RANSAC, ransac_px, maxIters=1000)
-    if H is None or inl.sum() < 8:
-        return float("inf")
-    r = np.linalg.norm(apply_h(H, p1) - p2, axis=1)
-    # all tracks within 3 thresholds, so a worse fit is seen as more residual, not fewer inliers
-    sel = r < 3 * ransac_px
-    return float(np.median(r[sel])) if sel.any() else float("inf")

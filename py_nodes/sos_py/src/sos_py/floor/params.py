@@ -34,9 +34,6 @@ class FloorParams:
     tracks_min_motion_px: float = 0.5
     tracks_min_baseline_m: float = 0.02
     tracks_fallback_floor_fraction: float = 0.6
-    # lens distortion
-    distortion_check_ratio: float = 1.5
-    distortion_check_min_px: float = 0.5
     # residual and MRF
     residual_mode: str = "photometric"
     residual_grid_step_px: int = 4

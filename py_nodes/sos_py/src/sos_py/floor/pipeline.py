@@ -9,6 +9,10 @@ later if the base moved at least ``min_parallax_m`` (the homography needs transl
 pair starts again from there (at most ``max_pair_restarts`` times). Each segmented pair's objects
 within ``max_range_m`` join their tracks (``tracker.BlobTracker``); each is reported as a
 ``Sighting``: the detection and its track right after it joined.
+
+Frames are the camera's raw images; a segmenter made with the camera's distortion
+(``FloorSegmenter(..., distortion=D)``) rectifies them, and ``FloorUpdate.frame`` is then the
+rectified second frame, the one whose pixels the detections' bbox and mask refer to.
 """
 from __future__ import annotations
 
@@ -77,7 +81,8 @@ class FloorUpdate:
     """The result of one segmented pair."""
     t: float
     T_odom_base: np.ndarray          # base pose at the pair's second frame
-    frame: Frame                     # the second frame
+    frame: Frame                     # the second frame as segmented (rectified with the camera's D):
+                                     # crop detections (bbox, mask) from this one
     result: object                   # segmenter.SegmentationResult (every blob, diagnostic, timing)
     sightings: list = field(default_factory=list)
 
@@ -164,7 +169,9 @@ class FloorPipeline:
         res = self.segmenter.segment(pair.f1.rgb, pair.f2.rgb, T_c2_c1, Tb, pair.f2.depth, pair.T2)
         self.seg_ms.append(res.ms)
         self.n_detections += 1
-        up = FloorUpdate(pair.t, pair.T2, pair.f2, res)
+        # the frame the detections' pixels belong to: rectified when the camera has distortion
+        frame = Frame(res.rgb2, res.depth2) if res.rgb2 is not None else pair.f2
+        up = FloorUpdate(pair.t, pair.T2, frame, res)
         for det in res.objects:
             if det.world_xy is None or det.distance_m is None or det.distance_m > self.p.max_range_m:
                 continue

@@ -148,16 +148,22 @@ def _scale_camera(cam: PinholeCamera, w: int, h: int) -> PinholeCamera:
 class FloorSegmenter:
     """ROS-free core used by the node, ``./sos segment`` and the benchmark.
 
-    ``distortion``: camera_info.D of the images (None or zeros: pinhole images). The frames are
-    then rectified first (``common.camera.rectify``, as image_proc does), and every pixel
-    coordinate of the result (bbox, mask, contour) is in the rectified image, which the result
-    holds (``rgb2``, ``depth2``) for whoever crops from it."""
+    ``distortion``: camera_info.D of the images (None or zeros: pinhole images), of
+    ``distortion_model`` (camera_info's name; None: told by D's length), ``P`` camera_info.P (None:
+    K). The frames are then rectified first (``common.camera.rectify``, as image_proc does: the
+    rectified images are pinhole images of P's intrinsics), and every pixel coordinate
+    of the result (bbox, mask, contour) is in the rectified image, which the result holds
+    (``rgb2``, ``depth2``) for whoever crops from it. A D that cannot belong to the images is
+    every result's diagnostic."""
 
     def __init__(self, params: FloorParams | None = None, camera: PinholeCamera | None = None,
-                 distortion=None):
+                 distortion=None, distortion_model: str | None = None, P=None):
         self.p = params or FloorParams()
         self.camera = camera or PinholeCamera()
         self.distortion = distortion
+        self.distortion_model = distortion_model or None
+        self.P = None if P is None or not np.any(P) else np.asarray(P, float).reshape(3, -1)
+        self._rectifiers: dict = {}     # camera -> Rectifier, or the DistortionError's message
         # per-call scratch for the blob tests (the floor colour model, frame 2, its scale)
         self._floor = None
         self._rgb2, self._scale = None, 1.0
@@ -184,28 +190,40 @@ class FloorSegmenter:
         if diag:
             return done(diag)
         cam = _scale_camera(self.camera, rgb2.shape[1], rgb2.shape[0])
-        rect = None
-        if self.distortion is not None:
-            try:
-                rect = rectifier(cam, self.distortion)
-            except DistortionError as e:
-                return done(f"camera_info D does not match the images: {e}")
-            if not rect.identity:
-                rgb1, rgb2 = rect.image(rgb1), rect.image(rgb2)
-                if depth2 is not None and depth2.shape[:2] == rgb2.shape[:2]:
-                    depth2 = rect.depth(depth2)
-            else:
-                rect = None
+        rect = self._rectifier(cam)
+        if isinstance(rect, str):
+            return done(f"camera_info D does not match the images: {rect}")
+        if rect is not None and rect.identity:
+            rect = None
+        if rect is not None:
+            cam = rect.rectified
+            rgb1, rgb2 = rect.image(rgb1), rect.image(rgb2)
+            if depth2 is not None and depth2.shape[:2] == rgb2.shape[:2]:
+                depth2 = rect.depth(depth2)
         res.rgb2, res.depth2 = rgb2, depth2
         wk = self._prepare(rgb1, rgb2, cam, rect, T_base_optical, res)
         diag, fh, tr, T_c2_c1 = self._homography(wk, T_c2_c1, res)
-        if not diag and rect is not None:
-            diag = self._distortion_check(wk, tr, rect)
         if diag:
             return done(diag)
         self._segment_floor(wk, fh.H, tr, T_c2_c1, res)
         diag = self._objects(wk, rgb2, depth2, T_world_base2, res)
         return done(diag)
+
+    def _rectifier(self, cam: PinholeCamera):
+        """The Rectifier for this camera, None without distortion, the reason when D is bad."""
+        if self.distortion is None:
+            return None
+        if cam not in self._rectifiers:
+            P = self.P
+            if P is not None and (cam.width, cam.height) != (self.camera.width, self.camera.height):
+                f = cam.width / self.camera.width       # P, like K, scales with the image
+                P = np.array([[P[0, 0] * f, 0, (P[0, 2] + .5) * f - .5], [0, P[1, 1] * f, (P[1, 2] + .5) * f - .5],
+                              [0, 0, 1.0]])
+            try:
+                self._rectifiers[cam] = rectifier(cam, self.distortion, P, model=self.distortion_model)
+            except DistortionError as e:
+                self._rectifiers[cam] = str(e)
+        return self._rectifiers[cam]
 
     def _prepare(self, rgb1, rgb2, cam, rect, T_bo, res) -> _Work:
         """Frames at processing scale, grey, frame 1 brought to frame 2's exposure."""
@@ -318,28 +336,6 @@ class FloorSegmenter:
                         f"(< {p.tracks_min_baseline_m * 100:.0f} cm), no parallax to measure")
         elif np.median(flow) < p.tracks_min_motion_px * s:
             return f"no motion: median track displacement {np.median(flow) / s:.2f} px"
-        return ""
-
-    def _distortion_check(self, wk: _Work, tr, rect) -> str:
-        """The floor must be flatter (fit a homography better) rectified than raw; if the raw
-        tracks fit clearly better, D is not these images' (already rectified, another camera)."""
-        p = self.p
-        if p.distortion_check_ratio <= 0 or len(tr) < 2 * p.tracks_min_tracks:
-            return ""
-        s = wk.s
-        fit = motion.homography_fit_residual
-        top = wk.roi_top + 2 if wk.T_bo is not None else int(wk.g2.shape[0] * (1 - p.tracks_fallback_floor_fraction))
-        sel = tr.p1[:, 1] >= top
-        if sel.sum() < 2 * p.tracks_min_tracks:
-            return ""
-        r_rect = fit(tr.p1[sel], tr.p2[sel], p.tracks_ransac_px * s)
-        raw1 = rect.raw_points(tr.p1[sel] / s) * s
-        raw2 = rect.raw_points(tr.p2[sel] / s) * s
-        r_raw = fit(raw1, raw2, p.tracks_ransac_px * s)
-        if r_rect > p.distortion_check_ratio * r_raw and r_rect > p.distortion_check_min_px * s:
-            return (f"camera_info D does not match the images: the floor tracks fit a homography "
-                    f"with {r_rect / s:.2f} px rectified against {r_raw / s:.2f} px raw (the images "
-                    "are rectified already, or D is another camera's)")
         return ""
 
     def _superpixels(self, wk: _Work) -> np.ndarray:

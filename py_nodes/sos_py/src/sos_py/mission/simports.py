@@ -75,8 +75,9 @@ class SimPorts:
 
         from .mapport import MapPort
         from .nearport import NearPort
-        self.floor = FloorPipeline(FloorSegmenter(floor_params, self.w.camera), self.w.T_base_optical,
-                                   PipelineParams.from_floor(floor_params))
+        # the frames' lens distortion (zeros for the ideal camera), as camera_info.D gives it
+        self.floor = FloorPipeline(FloorSegmenter(floor_params, self.w.camera, distortion=self.w.sensor.D),
+                                   self.w.T_base_optical, PipelineParams.from_floor(floor_params))
         self.guesser = FarGuesser(self.far_model, self.queries, **far_settings)
         self.navigator = Navigator(nav_params)
         x0, y0, x1, y1 = self.w.arena.bounds
@@ -158,8 +159,9 @@ class SimPorts:
             return
         up = self.floor.segment(pair)
         base_xy = (pair.T2[0, 3], pair.T2[1, 3])
-        for s in up.sightings:         # the far guess of every sighting, as the far_guess node does it
-            self._far(s.track_id, pair.f2.rgb, s.detection.bbox, s.detection.mask, (s.x, s.y), base_xy)
+        for s in up.sightings:         # the far guess of every sighting, as the far_guess node does it,
+            # cut from the (rectified) frame the detections' pixels belong to
+            self._far(s.track_id, up.frame.rgb, s.detection.bbox, s.detection.mask, (s.x, s.y), base_xy)
         if self.recorder is not None:
             self.recorder.detections(up.sightings, self.floor.pending, self.guesser, self.time())
 
