@@ -65,3 +65,75 @@ def test_params_defaults_ranges_and_required():
         read_params(spec, lambda k, d: d)
     with pytest.raises(ParamError, match="number"):
         read_params(spec, lambda k, d: {"~need": 1, "~a/b": "fast"}.get(k, d))
+
+
+# ---- rectification (image_proc's) ------------------------------------------------------------
+TUM_D = (0.2312, -0.7849, -0.0033, -0.0001, 0.9172)   # kinect.yaml's lens (TUM freiburg2)
+
+
+def _checkerboard(cam, square=20):
+    vv, uu = np.mgrid[0:cam.height, 0:cam.width]
+    return ((((uu // square) + (vv // square)) % 2) * 200 + 30).astype(np.uint8)
+
+
+def test_no_distortion_is_the_identity():
+    from sos_py.common.camera import Rectifier, rectify
+    cam = PinholeCamera()
+    img = _checkerboard(cam)
+    assert Rectifier(cam, (0.0,) * 5).identity and Rectifier(cam, None).identity
+    assert rectify(img, cam, [], "rgb") is img
+
+
+def test_rectifying_a_distorted_image_gives_the_pinhole_image_back():
+    """Distort a pinhole image as the simulated lens does, rectify it: the pinhole image again
+    within the bilinear blur, and points map back and forth."""
+    import cv2
+
+    from sos_py.common.camera import Rectifier
+    from sos_py.sim.camera_model import distortion_source_map
+    cam = PinholeCamera()
+    pin = cv2.GaussianBlur(_checkerboard(cam), (0, 0), 1.0)
+    mx, my = distortion_source_map(cam, TUM_D)
+    raw = cv2.remap(pin, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    r = Rectifier(cam, TUM_D)
+    rect = r.image(raw).astype(float)
+    inner = r.valid.copy()
+    inner[:40], inner[-40:], inner[:, :40], inner[:, -40:] = False, False, False, False
+    err = np.abs(rect - pin)[inner]
+    assert np.median(err) < 2.0 and np.percentile(err, 95) < 15.0
+    assert np.abs(raw.astype(float) - pin)[inner].mean() > 3 * np.abs(rect - pin)[inner].mean()
+    uv = np.array([[10.0, 12.0], [320.0, 240.0], [600.0, 450.0]])
+    assert np.allclose(r.rectified_points(r.raw_points(uv)), uv, atol=0.05)
+    assert 0.9 < r.valid.mean() < 1.0          # the corners have no source
+
+
+def test_depth_and_labels_are_resampled_without_blending():
+    from sos_py.common.camera import rectify
+    cam = PinholeCamera()
+    depth = np.where(_checkerboard(cam) > 100, 1.5, 3.0).astype(np.float32)
+    out = rectify(depth, cam, TUM_D, "depth")
+    assert set(np.unique(out)) <= {0.0, 1.5, 3.0}      # 0: no source (no return)
+    labels = np.arange(640 * 480, dtype=np.int32).reshape(480, 640)
+    assert np.isin(rectify(labels, cam, TUM_D, "labels"), labels).all()
+
+
+@pytest.mark.parametrize("D, why", [((0.1, 0.2, 0.0), "3 values"),
+                                    ((0.1, 0.0, 0.0, 0.0), "4 values"),
+                                    ((float("nan"), 0, 0, 0, 0), "not finite"),
+                                    ((-2.0, 0, 0, 0, 0), "folds"),
+                                    ((5.0, 0, 0, 0, 0), "leaves"),
+                                    ((0.0, 0.0, 0.3, 0.0, 0.0), "stretches")])
+def test_a_distortion_that_cannot_be_this_cameras_is_named(D, why):
+    from sos_py.common.camera import DistortionError, Rectifier
+    with pytest.raises(DistortionError, match=why):
+        Rectifier(PinholeCamera(), D)
+
+
+def test_distortion_models_by_name():
+    from sos_py.common.camera import DistortionError, Rectifier
+    cam = PinholeCamera()
+    assert not Rectifier(cam, TUM_D + (0.0, 0.0, 0.0), model="rational_polynomial").identity
+    with pytest.raises(DistortionError, match="plumb_bob needs 5"):
+        Rectifier(cam, TUM_D + (0.0, 0.0, 0.0), model="plumb_bob")
+    with pytest.raises(DistortionError, match="not supported"):
+        Rectifier(cam, (0.1, 0.0, 0.0, 0.0), model="equidistant")

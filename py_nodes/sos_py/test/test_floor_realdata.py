@@ -74,3 +74,32 @@ def test_the_real_frame_against_a_noisy_copy_of_itself_is_no_motion():
     noisy = np.clip(rgb + rng.normal(0.0, 3.0, rgb.shape), 0, 255).astype(np.uint8)
     res = FloorSegmenter(FloorParams.load()).segment(rgb, noisy)
     assert res.objects == [] and "no motion" in res.diagnostic
+
+
+def test_handheld_real_like_pairs_cover_the_objects_standing_in_the_frame():
+    """./sos segment's hand-held case (no mount, no odometry) on real-like pairs: the real frame
+    seen from four hand-held steps (moved 4-6 cm, turned 1-3 deg), the earlier exposure made
+    again by the realistic Kinect (blur, exposure and white-balance change, new sensor noise).
+    The milk carton, bleach bottle and detergent (12-15 cm across, 20-25 cm tall, 0.7-0.8 m
+    away, boxes from the frame's own depth) must each be covered by one blob (IoU >= 0.3) in
+    most pairs, and the blobs must lie on objects (chair wheels at the top included), never
+    a wall of blobs on the carpet."""
+    from sos_py.floor.params import FloorParams
+
+    xyz, rgb = read_pcd(MILK)
+    rep = realdata.handheld_check(xyz, rgb, FloorParams.load(), seeds=(0,),
+                                  boxes=realdata.HAND_BOXES["milk_cartoon_all_small_clorox"])
+    assert len(rep["objects"]) == 3
+    assert all(0.6 <= o["distance_m"] <= 0.9 and o["height_m"] > 0.18 for o in rep["objects"])
+    assert min(rep["covered_fraction"]) >= 0.75, rep["pairs"]
+    assert sum(rep["covered_fraction"]) >= 2.5, rep["pairs"]     # 10 of the 12 objects in pairs
+    assert rep["stray_blobs_per_pair"] <= 1.5, rep["pairs"]
+    assert all(p["blobs"] <= 13 and not p["diagnostic"] for p in rep["pairs"]), rep["pairs"]
+
+
+def test_the_objects_standing_in_the_real_frame_from_its_depth():
+    xyz, _ = read_pcd(MILK)
+    objs = realdata.standing_objects(xyz)
+    hand = realdata.HAND_BOXES["milk_cartoon_all_small_clorox"]
+    for name in ("detergent", "milk_carton", "bleach_bottle"):
+        assert max(realdata.box_iou(o["bbox"], hand[name]) for o in objs) > 0.7, name

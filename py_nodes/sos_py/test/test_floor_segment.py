@@ -134,6 +134,58 @@ def test_bad_input_gives_a_diagnostic_and_no_blobs(boxes_pair, seg, case):
     assert res.diagnostic, case
 
 
+TUM_D = (0.2312, -0.7849, -0.0033, -0.0001, 0.9172)   # kinect.yaml's lens
+
+
+def _distorted(boxes_pair, D=TUM_D):
+    """The pair as a lens with distortion D shows it (raw images, as camera_info.D describes)."""
+    from sos_py.sim.camera_model import distortion_source_map
+    a, b, depth, ids, T21 = boxes_pair
+    mx, my = distortion_source_map(CAM, D)
+    da, db = (cv2.remap(x, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE) for x in (a, b))
+    near = cv2.INTER_NEAREST
+    return da, db, cv2.remap(depth, mx, my, near), cv2.remap(ids.astype(np.int32), mx, my, near), T21
+
+
+def test_raw_frames_with_their_distortion_are_rectified_and_segmented(boxes_pair):
+    from sos_py.common.camera import rectify
+    da, db, dd, dids, T21 = _distorted(boxes_pair)
+    res = FloorSegmenter(FloorParams.load(), CAM, distortion=TUM_D).segment(da, db, T21, T_BO, dd)
+    assert res.diagnostic == ""
+    assert res.rgb2.shape == db.shape and not np.array_equal(res.rgb2, db)   # the rectified frame
+    sc = _score(res, rectify(dids, CAM, TUM_D, "labels"))   # boxes in the rectified image
+    assert sum(s.detected for s in sc.objects) >= 4 and sc.false_positives <= 1
+    located = [s for s in sc.objects if s.loc_error_m is not None]
+    assert located and max(s.loc_error_m for s in located) < 0.25
+
+
+def test_an_exposure_change_between_the_frames_is_measured_and_undone(boxes_pair, seg):
+    a, b, depth, ids, T21 = boxes_pair
+    res = seg.segment(cv2.convertScaleAbs(a, alpha=0.75), b, T21, T_BO, depth)
+    assert res.exposure_gain == pytest.approx(1 / 0.75, rel=0.05)
+    sc = _score(res, ids)
+    assert sum(s.detected for s in sc.objects) >= 4 and sc.false_positives <= 1
+
+
+@pytest.mark.parametrize("D, why", [((0.1, 0.2, 0.0), "3 values"), ((0.1,) * 6, "6 values"),
+                                    ((float("inf"), 0, 0, 0, 0), "not finite"),
+                                    ((-2.0, 0, 0, 0, 0), "folds"), ((5.0, 0, 0, 0, 0), "leaves")])
+def test_a_camera_info_d_that_does_not_fit_the_images_is_a_diagnostic(boxes_pair, D, why):
+    a, b, depth, _, T21 = _distorted(boxes_pair)[:2] + boxes_pair[2:]
+    seg = FloorSegmenter(FloorParams.load(), CAM, distortion=D)
+    for _ in range(2):       # every pair, not only the first
+        res = seg.segment(a, b, T21, T_BO, depth)
+        assert res.objects == [] and "camera_info D does not match" in res.diagnostic and why in res.diagnostic
+
+
+@pytest.mark.parametrize("D", [TUM_D, (-0.25, 0.1, 0.0, 0.0, 0.0)])
+def test_a_plausible_but_wrong_d_gives_no_wall_of_blobs(boxes_pair, D):
+    """D on frames that are pinhole already (rectified twice), or the opposite lens."""
+    a, b, depth, _, T21 = boxes_pair
+    res = FloorSegmenter(FloorParams.load(), CAM, distortion=D).segment(a, b, T21, T_BO, depth)
+    assert len(res.objects) <= 8
+
+
 def test_odometry_without_motion_is_reported(boxes_pair, seg):
     _, b, _, _, _ = boxes_pair
     res = seg.segment(b, b.copy(), np.eye(4), T_BO)
@@ -171,6 +223,70 @@ def test_cli_bad_frame_pairs_give_a_diagnostic_and_no_objects(boxes_pair, tmp_pa
     assert json.loads(out.read_text())["objects"] == []
     err = capsys.readouterr().err
     assert ("differ in size" if case == "sizes" else "no motion") in err and "Traceback" not in err
+
+
+CAMERA_INFO_CALIBRATION = """image_width: 640
+image_height: 480
+camera_name: rgb_kinect
+camera_matrix: {rows: 3, cols: 3, data: [525.0, 0.0, 319.5, 0.0, 525.0, 239.5, 0.0, 0.0, 1.0]}
+distortion_model: plumb_bob
+distortion_coefficients: {rows: 1, cols: 5, data: [0.2312, -0.7849, -0.0033, -0.0001, 0.9172]}
+rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}
+projection_matrix: {rows: 3, cols: 4, data: [525.0, 0.0, 319.5, 0.0, 0.0, 525.0, 239.5, 0.0, 0.0, 0.0, 1.0, 0.0]}
+"""
+CAMERA_INFO_ECHO = """height: 480
+width: 640
+distortion_model: "plumb_bob"
+D: [0.2312, -0.7849, -0.0033, -0.0001, 0.9172]
+K: [525.0, 0.0, 319.5, 0.0, 525.0, 239.5, 0.0, 0.0, 1.0]
+R: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+P: [525.0, 0.0, 319.5, 0.0, 0.0, 525.0, 239.5, 0.0, 0.0, 0.0, 1.0, 0.0]
+"""
+
+
+@pytest.mark.parametrize("form", ["calibration", "echo", "D"])
+def test_cli_rectifies_with_the_camera_info_or_d(boxes_pair, tmp_path, capsys, form):
+    da, db, _, _, _ = _distorted(boxes_pair)
+    f1, f2, out, ov = tmp_path / "f1.png", tmp_path / "f2.png", tmp_path / "o.json", tmp_path / "o.png"
+    cv2.imwrite(str(f1), da[:, :, ::-1])
+    cv2.imwrite(str(f2), db[:, :, ::-1])
+    if form == "D":
+        extra = ["--D", ",".join(str(v) for v in TUM_D)]
+    else:
+        info = tmp_path / "info.yaml"
+        info.write_text(CAMERA_INFO_CALIBRATION if form == "calibration" else CAMERA_INFO_ECHO)
+        extra = ["--camera-info", str(info)]
+    assert cli.main([str(f1), str(f2), "--height", "0.45", "--tilt", "10", "--json", str(out),
+                     "--overlay", str(ov)] + extra) == 0
+    assert len(json.loads(out.read_text())["objects"]) >= 4
+    assert "objects in" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("extra, why", [(["--D", "0.1,0.2,0.3"], "camera_info D does not match"),
+                                        (["--D", "a,b"], "--D wants"),
+                                        (["--camera-info", "MISSING"], "cannot read camera_info"),
+                                        (["--camera-info", "BADK"], "K has 4 values")])
+def test_cli_bad_distortion_is_a_message_not_a_traceback(boxes_pair, tmp_path, capsys, extra, why):
+    a, b, _, _, _ = boxes_pair
+    f1, f2, out = tmp_path / "f1.png", tmp_path / "f2.png", tmp_path / "o.json"
+    cv2.imwrite(str(f1), a[:, :, ::-1])
+    cv2.imwrite(str(f2), b[:, :, ::-1])
+    if extra[-1] == "BADK":
+        bad = tmp_path / "bad.yaml"
+        bad.write_text("width: 640\nheight: 480\nK: [1, 2, 3, 4]\nD: []\n")
+        extra = ["--camera-info", str(bad)]
+    elif extra[-1] == "MISSING":
+        extra = ["--camera-info", str(tmp_path / "none.yaml")]
+    try:
+        rc = cli.main([str(f1), str(f2), "--json", str(out)] + extra)
+    except SystemExit as e:          # argparse's own errors exit 2
+        rc = e.code
+    err = capsys.readouterr().err
+    assert why in err and "Traceback" not in err
+    if rc == 0:
+        assert json.loads(out.read_text())["objects"] == []
+    else:
+        assert rc == 2
 
 
 def test_cli_rejects_bad_arguments_without_traceback(tmp_path, capsys):

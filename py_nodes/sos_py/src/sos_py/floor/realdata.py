@@ -213,6 +213,43 @@ def real_like_pair(xyz: np.ndarray, rgb: np.ndarray, motion: str | tuple, seed: 
     return f1, rgb.copy(), K, applied
 
 
+def handheld_check(xyz: np.ndarray, rgb: np.ndarray, params, motions=None, seeds=(0, 1),
+                   boxes: dict | None = None, border_px: int = 30, max_distance: float = 2.0) -> dict:
+    """``./sos segment``'s hand-held case on real-like pairs (``real_like_pair``) of one frame:
+    per pair, the IoU of the best blob box with each object standing in the frame's depth
+    (fully in view: ``border_px`` from the image's edges; within ``max_distance`` m), the number
+    of blobs, and the blobs that touch no object (neither one in depth nor a hand-drawn
+    ``boxes`` one, e.g. an object too near for the Kinect's depth)."""
+    from sos_py.common.camera import PinholeCamera
+
+    from .segmenter import FloorSegmenter
+
+    h, w = xyz.shape[:2]
+    objs = standing_objects(xyz)
+    inview = [o for o in objs if o["distance_m"] <= max_distance and o["bbox"][0] >= border_px
+              and o["bbox"][1] >= border_px and o["bbox"][2] <= w - border_px
+              and o["bbox"][3] <= h - border_px]
+    refs = [o["bbox"] for o in objs] + list((boxes or {}).values())
+    pairs = []
+    for m in (motions or list(HANDHELD_MOTIONS)):
+        for seed in seeds:
+            f1, f2, K, applied = real_like_pair(xyz, rgb, m, seed)
+            res = FloorSegmenter(params, PinholeCamera(w, h, *K)).segment(f1, f2)
+            ious = [max([box_iou(b.bbox, o["bbox"]) for b in res.objects] or [0.0]) for o in inview]
+            grown = [(x0 - 5, y0 - 5, x1 + 5, y1 + 5) for x0, y0, x1, y1 in refs]
+            stray = [b.bbox for b in res.objects if not any(box_iou(b.bbox, g) > 0 for g in grown)]
+            pairs.append({"motion": m, "seed": seed, "exposure_gain": round(applied["gain"], 3),
+                          "blobs": len(res.objects), "stray_blobs": len(stray),
+                          "iou": [round(v, 3) for v in ious], "diagnostic": res.diagnostic,
+                          "tracks": res.n_tracks, "ms": round(res.ms, 1)})
+    n = len(pairs)
+    return {"objects": inview, "pairs": pairs,
+            "covered_fraction": [round(sum(p["iou"][i] >= 0.3 for p in pairs) / n, 3)
+                                 for i in range(len(inview))],
+            "pairs_with_at_most_8_blobs": round(sum(p["blobs"] <= 8 for p in pairs) / n, 3),
+            "stray_blobs_per_pair": round(sum(p["stray_blobs"] for p in pairs) / n, 3)}
+
+
 def score_blobs(objects: list[dict], masks: dict[str, np.ndarray], shape: tuple[int, int],
                 min_cover: float = 0.2, dilate_px: int = 3) -> dict:
     """Per reference object the fraction of its pixels inside blob boxes (found when >=
@@ -263,6 +300,10 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--splat", type=int, default=2, help="pixels per warped point side (1-3)")
     ap.add_argument("--fill", action="store_true", help="inpaint the remaining holes of frame 1")
     ap.add_argument("--boxes", default=None, help="name of the hand-drawn boxes (default: file stem)")
+    ap.add_argument("--handheld", action="store_true",
+                    help="instead: real-like hand-held pairs (turned and moved camera, second exposure "
+                    "by the realistic Kinect) through the segmenter, scored against the objects "
+                    "standing in the frame's depth; writes OUT/handheld.json")
     a = ap.parse_args(argv)
     try:
         centre = np.array([float(v) for v in a.shift.split(",")])
@@ -279,10 +320,22 @@ def main(argv: list[str]) -> int:
     if xyz.shape[0] < 32:
         print(f"realdata: {a.pcd} is not an organised cloud (height {xyz.shape[0]})", file=sys.stderr)
         return 2
-    K = intrinsics_of(xyz)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = Path(a.pcd).stem
+    if a.handheld:
+        from .params import FloorParams
+        cv2.setNumThreads(1)
+        rep = handheld_check(xyz, rgb, FloorParams.load(), boxes=HAND_BOXES.get(a.boxes or stem, {}))
+        (out / "handheld.json").write_text(json.dumps(rep, indent=1))
+        for p in rep["pairs"]:
+            print(f"  {p['motion']:>10} seed {p['seed']}: {p['blobs']} blobs ({p['stray_blobs']} on no "
+                  f"object), IoU with the objects {p['iou']} {p['diagnostic']}")
+        print(f"realdata: objects {[o['bbox'] for o in rep['objects']]} covered (IoU >= 0.3) in "
+              f"{rep['covered_fraction']} of the pairs; <= 8 blobs in {rep['pairs_with_at_most_8_blobs']}; "
+              f"{rep['stray_blobs_per_pair']} stray blobs per pair -> {out / 'handheld.json'}")
+        return 0
+    K = intrinsics_of(xyz)
     if not 1 <= a.splat <= 3:
         print("realdata: --splat wants 1, 2 or 3", file=sys.stderr)
         return 2

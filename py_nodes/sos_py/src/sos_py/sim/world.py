@@ -555,10 +555,15 @@ def render_object_view(class_name: str, distance: float, azimuth_deg: float,
         raise ValueError(f"unknown floor type '{floor_type}'; known: "
                          f"{', '.join(textures.FLOOR_TYPES)}")
     st = _stage(floor_type or "wood", realistic)
-    for oid in list(st._objects):
-        st.remove_object(oid)
     yaw = math.radians(yaw_deg)
-    st.add_object(class_name, 0.0, 0.0, yaw, oid=1)
+    held = list(st._objects.values())
+    # views of one object from many sides: keep it on the stage, so its shadows in the floor's
+    # light map (4 s with the lamps of a 30 m room) are made once
+    if not (len(held) == 1 and held[0].id == 1 and held[0].class_name == class_name
+            and held[0].yaw == yaw):
+        for oid in list(st._objects):
+            st.remove_object(oid)
+        st.add_object(class_name, 0.0, 0.0, yaw, oid=1)
     h = st.base.mast_height if camera_height is None else float(camera_height)
     tilt = None if look_at else (st.base.tilt_deg if tilt_deg is None else float(tilt_deg))
     target = (0.0, 0.0, cls.size[2] / 2)
