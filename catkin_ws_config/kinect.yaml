@@ -19,8 +19,8 @@ kinect:
   # [real] measured on the real Kinect frame milk_cartoon_all_small_clorox.pcd (PCL test data)
   # with `./sos sim kinect-stats` (sos_py/sim/kinect_stats.py); [assumed] no source at hand:
   # a plausible value, named as such.
-  realism: false            # THE switch: true = this realistic Kinect and rooms lit like rooms
-                            # (the intended default); false = the ideal camera (pinhole, noise
+  realism: true             # THE switch: true = this realistic Kinect and rooms lit like rooms
+                            # (the default); false = the ideal camera (pinhole, noise
                             # above). Overridden by --camera ideal|realistic (./sos demo, bench,
                             # sim frames) and the simulator node's ~camera/ideal.
   device_seed: 0            # seed of this Kinect's fixed-pattern errors (the same in every world)

@@ -9,7 +9,7 @@ from sos_py.far.features import mask_from_dark_background
 def test_render_views_keeps_usable_blobs_caches_and_renders_small_objects_closer(tmp_path, monkeypatch):
     calls = []
 
-    def fake_render(name, distance, azimuth_deg, noise=True):
+    def fake_render(name, distance, azimuth_deg, noise=True, realistic=None):
         calls.append((name, distance))
         if name == "tiny" and distance > 4.6:
             return None                                   # invisible from far

@@ -64,18 +64,22 @@ def test_floor_depth_is_exact(world):
 
 def test_far_objects_have_colour_but_no_depth(world):
     world.set_robot_pose(0.0, 0.0, 0.0)
-    near = world.add_object("soda_can", 2.0, 0.0, 0.0)
+    # near: a matte object (the realistic Kinect sees no depth on a soda can's metal)
+    near = world.add_object("cookie_pack", 2.0, 0.0, 0.0)
     far = world.add_object("soda_can", 6.0, -0.5, 0.0)
     f = world.render()
     m_far, m_near = f.seg == far, f.seg == near
     assert m_far.sum() > 10
     assert np.isnan(f.depth[m_far]).all()
-    assert np.isfinite(f.depth[m_near]).mean() > 0.95
+    # most of it: the Kinect loses returns along occlusion edges and in the projector's shadow
+    assert np.isfinite(f.depth[m_near]).mean() > (0.95 if not world.sensor.enabled else 0.6)
     # the far can is red in the image, unlike the floor around it
     red = f.rgb[m_far].astype(int)
-    assert (red[:, 0] - red[:, 1]).mean() > 40
-    assert np.isnan(f.depth[f.true_depth > 4.5]).all()
-    assert np.isnan(f.depth[f.true_depth < 0.5]).all()
+    assert (red[:, 0] - red[:, 1]).mean() > 25      # in a dim room too
+    # the realistic Kinect cuts its measured (noisy) depth at the range: a margin for the noise
+    margin = 0.2 if world.sensor.enabled else 0.0
+    assert np.isnan(f.depth[f.true_depth > 4.5 + margin]).all()
+    assert np.isnan(f.depth[f.true_depth < 0.5 - margin / 4]).all()
     assert f.rgb.shape == (480, 640, 3) and f.rgb.dtype == np.uint8
     assert f.depth.dtype == np.float32
     world.remove_object(near)

@@ -41,6 +41,8 @@
     <rosparam command="load" file="$(find sos_py)/config/far.yaml"/>
     <param name="queries" value="$(arg queries)"/>
     <remap from="image" to="$(arg camera)/rgb/image_raw"/>
+    <!-- its D rectifies the image as floor_segmenter rectifies its frames: the blobs' pixels -->
+    <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
   </node>
 
   <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">

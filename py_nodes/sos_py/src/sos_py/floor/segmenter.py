@@ -386,14 +386,15 @@ class FloorSegmenter:
         x = mrf.graph_cut(z_eff, weight, pairs, boundary, 1.0, p.mrf_tau, p.mrf_lambda, p.mrf_contrast)
         res.timings["graphcut_ms"] = (time.thread_time() - t) * 1e3
         res.labels, res.sp_object, res.xi = labels, x, xi
-        # what says floor: texture enough for a parallax measurement (or a verifying track), and
-        # neither parallax nor colour
+        # what says floor: texture for a parallax measurement (half the unary weight) or a
+        # verifying track, and neither parallax nor colour
         res.floor_evidence = (((weight0 >= 0.5) | verified) & (z_eff < 0.5 * p.mrf_tau) & (x == 0))
         res.z_par, res.floor = z_par, floor
 
     def _homography_error(self, wk: _Work, H, tr, labels_roi, nsp):
         """Consolidated homography error per superpixel (full-resolution px), its unary weight
-        (texture) and whether the superpixel lies inside the image (rectified corners)."""
+        (texture), whether it lies inside the image (rectified corners) and whether a KLT track
+        in it verifies the floor homography."""
         p, s, top = self.p, wk.s, wk.roi_top
         hh, ww = wk.g2.shape
         # warp with the ROI offset folded in so only the processed rows are computed
