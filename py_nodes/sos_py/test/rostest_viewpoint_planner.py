@@ -33,7 +33,7 @@ class TestViewpointPlanner(unittest.TestCase):
         map_pub.publish(m)
         b = ExistenceBelief(object_id=7, candidate=True)
         b.pose.pose.orientation.w = 1.0
-        b.beliefs = [QueryBelief(query="round", ep=0.9, yaw_deg=0.0)]
+        b.beliefs = [QueryBelief(query="round", ep=0.9, yaw=0.0)]
         arr = ExistenceBeliefArray(beliefs=[b])
         arr.header.frame_id = "map"
         bel_pub.publish(arr)

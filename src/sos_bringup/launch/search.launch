@@ -11,6 +11,8 @@
   <arg name="lockstep" default="false" doc="sim only: strict lockstep, the stack runs step for step what ./sos demo runs (tests, ./sos bench mission --stack ros)"/>
   <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="queries placed in the arena (sim only)"/>
   <arg name="strategy" default="full" doc="default strategy of the executive (a goal may name another)"/>
+  <arg name="budget_m" default="" doc="path budget of a mission, m (empty: mission.yaml's)"/>
+  <arg name="ideal_camera" default="" doc="sim only: true = the ideal camera, false = the realistic Kinect, empty = kinect.yaml's"/>
   <arg name="gui" default="false" doc="rviz with rviz/mission.rviz"/>
   <arg name="record" default="false" doc="record the mission (record.launch) to bag:=..."/>
   <arg name="bag" default="$(env HOME)/sos_mission.bag"/>
@@ -24,6 +26,7 @@
     <arg name="trial" value="$(arg trial)"/>
     <arg name="noise_seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
     <arg name="strict_lockstep" value="$(arg lockstep)"/>
+    <arg name="ideal_camera" value="$(arg ideal_camera)"/>
     <arg name="queries" value="$(arg queries)"/>
     <arg name="cmd_vel" value="$(arg cmd_vel)"/>
     <arg name="gui" value="false"/>
@@ -66,6 +69,7 @@
     <param name="mission/strategy" value="$(arg strategy)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
+    <param if="$(eval budget_m != '')" name="mission/budget_m" value="$(arg budget_m)"/>
     <param if="$(arg sim)" name="mission/seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
   </node>
 

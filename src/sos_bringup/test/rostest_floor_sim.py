@@ -2,7 +2,8 @@
 """Tier 3: floor_segmenter on the simulator finds the objects ahead, where they are, with few extras.
 
 The robot drives 2 m straight into the room of arena seed 1; every FloorObjectArray is checked
-against sim_ground_truth/objects (world = odom at start, so odometry drift stays a few cm).
+against sim_ground_truth/objects (world = odom at start, so odometry drift stays a few cm): the
+sightings of tracks seen at least twice, as the mission trusts them.
 """
 import math
 import unittest
@@ -50,7 +51,9 @@ class TestFloorSegmenter(unittest.TestCase):
         unplaced_at = set()
         for a in with_objects:
             self.assertEqual(a.header.frame_id, "odom")
-            for o in a.objects:
+            # every sighting is published with its track's view count; a track seen once may be
+            # noise, so what is scored is what the mission trusts (min_blob_views: 2)
+            for o in (o for o in a.objects if o.n_views >= 2):
                 if not o.has_ground_pose:
                     unplaced += 1  # odom tf not there in time for that image: no world position
                     unplaced_at.add(round(a.header.stamp.to_sec(), 2))

@@ -27,7 +27,8 @@ class Blob:
     contour: np.ndarray | None = None          # Nx2 px in the crop, optional
     features: np.ndarray | None = None         # precomputed descriptor, optional
     feature_type: str = ""
-    bearing_deg: float = 0.0                   # map-frame direction of the camera-to-blob ray
+    bearing_deg: float | None = 0.0            # map-frame direction of the camera-to-blob ray; None:
+                                               # unknown (no pose belief from this view, EP only)
 
 
 @dataclass
@@ -89,13 +90,13 @@ class FarGuesser:
         post = self.model.posterior(self.model.log_likelihood(z))
         scores = self.model.existence(post)[0, self.query_index]
         yaw_lik, yaw_now = {}, {}
-        if blob.rgb is not None and blob.mask is not None:
+        if blob.rgb is not None and blob.mask is not None and blob.bearing_deg is not None:
             for q, j, s in zip(self.queries, self.query_index, scores):
                 if s >= self.pose_min_score:
                     est = self.pose.estimate(z, int(j), blob.rgb, blob.mask)
                     yaw_lik[q] = np.interp(self.yaw_bins[q], est.yaws_deg, est.likelihood)
                     yaw_now[q] = float((est.yaw_deg + blob.bearing_deg) % 360.0)
-        res = self.belief.update(blob.id, scores, yaw_lik or None, blob.bearing_deg, self.yaw_bins)
+        res = self.belief.update(blob.id, scores, yaw_lik or None, blob.bearing_deg or 0.0, self.yaw_bins)
         return Observation(res.updated, res.reason, dict(zip(self.queries, map(float, scores))),
                            self.belief.eps(blob.id), yaw_now)
 
@@ -103,9 +104,11 @@ class FarGuesser:
                      base_xy) -> Observation:
         """One view of a tracked blob from a full image: its ``bbox`` (x0, y0, x1, y1) crop and
         mask, the view's bearing from the base position ``base_xy`` to the track's fused
-        position ``blob_xy`` (both in the map frame). What the node and the lockstep ports call."""
+        position ``blob_xy`` (both in the map frame; ``base_xy`` None: the EP alone, no pose). What
+        the node and the lockstep ports call."""
         x0, y0, x1, y1 = (int(v) for v in bbox)
-        bearing = math.degrees(math.atan2(blob_xy[1] - base_xy[1], blob_xy[0] - base_xy[0]))
+        bearing = (math.degrees(math.atan2(blob_xy[1] - base_xy[1], blob_xy[0] - base_xy[0]))
+                   if base_xy is not None else None)
         return self.observe(Blob(int(track_id), np.ascontiguousarray(rgb[y0:y1, x0:x1]),
                                  np.asarray(mask).astype(np.uint8), None, bearing_deg=bearing))
 
