@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 
 import actionlib
 import rospy
@@ -130,18 +131,20 @@ class RosPorts:
             self.travelled, self.t0 = 0.0, rospy.get_time()
 
     def wait_ready(self, timeout_s: float) -> str:
-        """'' when map, tf and move_base are there; else what is missing."""
-        end = rospy.get_time() + timeout_s
-        while not rospy.is_shutdown() and rospy.get_time() < end:
+        """'' when map, tf and move_base are there; else what is missing. Wall time: in lockstep
+        the simulated clock stands still until the mission moves."""
+        end = time.monotonic() + timeout_s
+        while not rospy.is_shutdown() and time.monotonic() < end:
             if self._grid is not None and self._pose_or_none() is not None:
                 break
-            rospy.sleep(0.2)
+            time.sleep(0.2)
         if self._grid is None:
             return "no map received on 'map'"
         if self._pose_or_none() is None:
             return f"no tf {self.map_frame} -> {self.base_frame}"
-        if not self.move_base.wait_for_server(rospy.Duration(max(1.0, end - rospy.get_time()))):
-            return "no move_base action server"
+        while not self.move_base.wait_for_server(rospy.Duration(0.5)):
+            if rospy.is_shutdown() or time.monotonic() > end:
+                return "no move_base action server"
         return ""
 
     def blobs(self):
@@ -235,9 +238,9 @@ class RosPorts:
         if self._truth_sub is None:   # only an oracle mission ever subscribes to ground truth
             self._truth_sub = rospy.Subscriber("sim_ground_truth/objects", GroundTruthObjectArray,
                                                self._on_truth, queue_size=1)
-            end = rospy.get_time() + 5.0
-            while self._truth is None and rospy.get_time() < end and not rospy.is_shutdown():
-                rospy.sleep(0.1)
+            end = time.monotonic() + 5.0
+            while self._truth is None and time.monotonic() < end and not rospy.is_shutdown():
+                time.sleep(0.1)
         return self._truth or []
 
     def publish(self, kind, data):
