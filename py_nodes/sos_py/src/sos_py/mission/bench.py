@@ -16,8 +16,11 @@ import argparse
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
+from sos_py.common.config import add_params_argument
+from sos_py.common.executor import (Executor, ExecutorError, Task, add_arguments, check_arguments,
+                                    progress, say)
 
 from .model import PERCEPTIONS, STRATEGIES
 
@@ -39,28 +42,22 @@ def parse_list(text: str, kind=int) -> list:
     return out
 
 
-def _one(job):
-    seed, trial, strategy, queries, budget_m, far_model, perception = job
+KEEP = ("strategy", "seed", "trial", "status", "recovered_all", "n_correct", "false_claims",
+        "object_accuracy", "path_length_m", "sim_s", "wall_s", "recognitions", "viewpoints_visited")
+# what makes two runs' trials comparable: a --resume must not mix trials run with other settings
+SETTINGS = ("queries", "perception", "budget_m", "far_model", "params")
+
+
+def trial_task(seed: int, trial: int, strategy: str, queries, budget_m, far_model, perception: str,
+               overrides: dict | None) -> dict:
+    """One mission, in its own process (common.executor): the figures the bench keeps."""
     from .demo import run_trial
-    try:
-        for attempt in range(6):
-            try:
-                rep = run_trial(seed, queries, strategy, None, trial, budget_m, None, far_model, bag=False,
-                                picture=False, log=lambda s: None, perception=perception)
-                break
-            except ValueError as e:
-                # a parameter file edited ahead of its code (a tree under work): wait, retry
-                if "unknown" not in str(e) or "parameter" not in str(e) or attempt == 5:
-                    raise
-                time.sleep(30)
-        keep = ("strategy", "seed", "trial", "status", "recovered_all", "n_correct", "false_claims",
-                "object_accuracy", "path_length_m", "sim_s", "wall_s", "recognitions", "viewpoints_visited")
-        return {k: rep[k] for k in keep} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y")}
-                                                       for f in rep["found"]],
-                                             "missed": rep.get("missed", []),
-                                             "path_by_activity": rep.get("path_by_activity", {})}
-    except Exception as e:  # noqa: BLE001 - one failed trial must not lose the others
-        return {"strategy": strategy, "seed": seed, "trial": trial, "error": f"{type(e).__name__}: {e}"}
+    rep = run_trial(seed, queries, strategy, None, trial, budget_m, None, far_model, bag=False,
+                    picture=False, log=lambda s: None, perception=perception, overrides=overrides)
+    return {k: rep[k] for k in KEEP} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y")}
+                                                   for f in rep["found"]],
+                                         "missed": rep.get("missed", []),
+                                         "path_by_activity": rep.get("path_by_activity", {})}
 
 
 def summarize(trials: list[dict], strategies: list[str]) -> dict:
@@ -107,9 +104,9 @@ def table(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str]) -> int:
+def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sos bench mission", description=__doc__.split("\n\n")[0])
-    p.add_argument("--seeds", default="1,2", help="arena seeds, e.g. 1,2 or 1-5")
+    p.add_argument("--seeds", default="1,2", help="arena seeds (>= 0), e.g. 1,2 or 1-5")
     p.add_argument("--trials", type=int, default=2, help="trials per seed")
     p.add_argument("--strategies", default=",".join(STRATEGIES))
     p.add_argument("--queries", default=None, help="comma-separated queries (default: the papers' three)")
@@ -118,77 +115,169 @@ def main(argv: list[str]) -> int:
     p.add_argument("--perception", default="camera", choices=PERCEPTIONS,
                    help="evaluation only: far perception from ground truth (true_blobs: every object "
                         "in view is a blob; true_ids: and its EP is its identity)")
-    p.add_argument("--jobs", type=int, default=2, help="parallel processes (default 2)")
-    p.add_argument("--json", required=True, help="output JSON (a .md table is written beside it)")
+    add_arguments(p, jobs=2)
+    add_params_argument(p)
+    p.add_argument("--json", default=None, help="output JSON (a .md table is written beside it); "
+                   "rewritten as each trial arrives")
+    p.add_argument("--resume", default=None, metavar="OUT",
+                   help="skip the trials already in OUT (errored ones run again); OUT is also --json")
     p.add_argument("--merge", nargs="*", default=None,
                    help="no missions: summarize the trials of these earlier --json files into --json")
-    a = p.parse_args(argv)
-    if a.merge is not None:
-        trials, strategies = [], []
-        for f in a.merge:
-            try:
-                d = json.loads(Path(f).read_text())
-            except (OSError, ValueError) as e:
-                print(f"sos bench mission: cannot read {f}: {e}", file=sys.stderr)
-                return 2
-            trials += [t for t in d["trials"] if "error" not in t]
-            strategies += [s for s in d["strategies"] if s not in strategies]
-        last = {(t["strategy"], t["seed"], t["trial"]): t for t in trials}   # later files win
-        trials = list(last.values())
-        summary = summarize(trials, strategies)
-        out = {"merged_from": a.merge, "strategies": strategies, "summary": summary, "paper": PAPER,
-               "seeds": sorted({t["seed"] for t in trials}), "trials": trials}
-        Path(a.json).write_text(json.dumps(out, indent=1))
-        Path(a.json).with_suffix(".md").write_text(table(summary) + "\n")
-        print(table(summary))
-        return 0
-    try:
-        seeds = parse_list(a.seeds)
-        strategies = parse_list(a.strategies, str)
-    except ValueError as e:
-        print(f"sos bench mission: bad --seeds/--strategies: {e}", file=sys.stderr)
-        return 2
+    return p
+
+
+def _merge(a) -> int:
+    trials, strategies = [], []
+    for f in a.merge:
+        try:
+            d = json.loads(Path(f).read_text())
+        except (OSError, ValueError) as e:
+            print(f"sos bench mission: cannot read {f}: {e}", file=sys.stderr)
+            return 2
+        trials += [t for t in d["trials"] if "error" not in t]
+        strategies += [s for s in d["strategies"] if s not in strategies]
+    last = {(t["strategy"], t["seed"], t["trial"]): t for t in trials}   # later files win
+    trials = list(last.values())
+    summary = summarize(trials, strategies)
+    out = {"merged_from": a.merge, "strategies": strategies, "summary": summary, "paper": PAPER,
+           "seeds": sorted({t["seed"] for t in trials}), "trials": trials}
+    Path(a.json).write_text(json.dumps(out, indent=1))
+    Path(a.json).with_suffix(".md").write_text(table(summary) + "\n")
+    print(table(summary))
+    return 0
+
+
+def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
+    """Every argument and parameter checked before the first trial; ValueError says what is wrong."""
+    from sos_py.common.config import load_params
+
+    from .demo import DEMO_SECTIONS, MAX_TRIALS, far_override
+    from .models import ModelMissing, load_far_model
+    bad_exec = check_arguments(a)
+    if bad_exec:
+        raise ValueError(bad_exec)
+    seeds, strategies = parse_list(a.seeds), parse_list(a.strategies, str)
     bad = [s for s in strategies if s not in STRATEGIES]
-    if bad or not strategies or not seeds or a.trials < 1:
-        print(f"sos bench mission: need seeds, trials >= 1 and strategies from {', '.join(STRATEGIES)}"
-              + (f" (unknown: {', '.join(bad)})" if bad else ""), file=sys.stderr)
-        return 2
+    if bad or not strategies or not seeds or not 1 <= a.trials <= MAX_TRIALS or min(seeds) < 0:
+        raise ValueError(f"need seeds >= 0, 1 <= trials <= {MAX_TRIALS} and strategies from "
+                         f"{', '.join(STRATEGIES)}" + (f" (unknown: {', '.join(bad)})" if bad else ""))
+    overrides = load_params(a.params, DEMO_SECTIONS, lambda s: print(s, file=sys.stderr)) if a.params else None
     queries = parse_list(a.queries, str) if a.queries else None
-    from .models import ModelMissing, far_model_path
     try:
-        far_model_path(a.far_model)
+        model, path = load_far_model(a.far_model or far_override(overrides))
     except ModelMissing as e:
+        raise ValueError(str(e)) from None
+    unknown = [q for q in queries or [] if q not in model.objects]
+    if unknown:
+        raise ValueError(f"unknown quer{'y' if len(unknown) == 1 else 'ies'} {', '.join(unknown)}; "
+                         f"the far model {path} knows {', '.join(model.objects)}")
+    settings = {"queries": queries, "perception": a.perception, "budget_m": a.budget_m,
+                "far_model": a.far_model, "params": overrides}
+    return settings, seeds, strategies, queries, overrides
+
+
+def _resumed(path: Path, settings: dict) -> list[dict]:
+    """The finished trials of an earlier run with the same settings."""
+    try:
+        old = json.loads(path.read_text())
+    except OSError:
+        return []                                   # nothing yet: a fresh run into OUT
+    except ValueError as e:
+        raise ValueError(f"--resume {path}: not a bench JSON ({e})") from None
+    theirs = old.get("settings", {})
+    differ = [k for k in SETTINGS if theirs.get(k) != settings[k]]
+    if differ:
+        raise ValueError(f"--resume {path}: its trials were run with other settings: "
+                         + ", ".join(f"{k} {theirs.get(k)!r} (now {settings[k]!r})" for k in differ))
+    return [t for t in old.get("trials", []) if "error" not in t]
+
+
+def _line(r: dict) -> str:
+    head = f"  {r['strategy']:>9} seed {r['seed']} trial {r['trial']}:"
+    if "error" in r:
+        return f"{head} ERROR {r['error']}"
+    return (f"{head} {'all' if r['recovered_all'] else str(r['n_correct'])} found, {r['false_claims']} false, "
+            f"{r['path_length_m']:.1f} m, wall {r['wall_s']:.0f} s")
+
+
+def _write(path: Path, out: dict) -> None:
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(out, indent=1))
+    tmp.replace(path)
+
+
+def main(argv: list[str]) -> int:
+    a = _parser().parse_args(argv)
+    if a.merge is not None:
+        return _merge(a)
+    if a.json is None and a.resume is None:
+        print("sos bench mission: --json OUT (or --resume OUT) is required", file=sys.stderr)
+        return 2
+    from sos_py.common.config import ConfigError
+    try:
+        settings, seeds, strategies, queries, overrides = _check(a)
+        path = Path(a.resume or a.json)
+        done = _resumed(path, settings) if a.resume else []
+    except (ValueError, ConfigError) as e:
         print(f"sos bench mission: {e}", file=sys.stderr)
         return 2
-    jobs = [(s, t, st, queries, a.budget_m, a.far_model, a.perception) for st in strategies for s in seeds
-            for t in range(a.trials)]
-    t0 = time.time()
-    trials = []
-    print(f"bench mission: {len(jobs)} missions ({len(strategies)} strategies x {len(seeds)} seeds x "
-          f"{a.trials} trials) on {a.jobs} processes")
-    # a fresh process per trial: nothing of one mission (module state, PyBullet, the C++ tool
-    # servers) can reach the next, so a trial reruns alike with ./sos demo --seed S --trial T
-    with ProcessPoolExecutor(max_workers=max(1, a.jobs), max_tasks_per_child=1) as ex:
-        for r in ex.map(_one, jobs):
-            trials.append(r)
-            if "error" in r:
-                print(f"  {r['strategy']:>9} seed {r['seed']} trial {r['trial']}: ERROR {r['error']}")
-            else:
-                print(f"  {r['strategy']:>9} seed {r['seed']} trial {r['trial']}: "
-                      f"{'all' if r['recovered_all'] else str(r['n_correct'])} found, "
-                      f"{r['false_claims']} false, {r['path_length_m']:.1f} m, wall {r['wall_s']:.0f} s",
-                      flush=True)
-    summary = summarize(trials, strategies)
-    out = {"seeds": seeds, "trials_per_seed": a.trials, "strategies": strategies, "queries": queries,
-           "perception": a.perception,
-           "summary": summary, "paper": PAPER, "wall_s_total": round(time.time() - t0, 1), "trials": trials}
-    path = Path(a.json)
+    have = {(t["strategy"], t["seed"], t["trial"]) for t in done}
+    order = {(st, s, t): i for i, (st, s, t) in enumerate((st, s, t) for st in strategies for s in seeds
+                                                           for t in range(a.trials))}
+    tasks = [Task(f"{st}-s{s}-t{t}", "sos_py.mission.bench:trial_task",
+                  {"seed": s, "trial": t, "strategy": st, "queries": queries, "budget_m": a.budget_m,
+                   "far_model": a.far_model, "perception": a.perception, "overrides": overrides})
+             for (st, s, t) in order if (st, s, t) not in have]
+    trials = [t for t in done if (t["strategy"], t["seed"], t["trial"]) in order]
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(out, indent=1))
-    md = table(summary)
+    t0 = time.time()
+    print(f"bench mission: {len(order)} missions ({len(strategies)} strategies x {len(seeds)} seeds x "
+          f"{a.trials} trials), {len(trials)} already in {path}, {len(tasks)} to run", flush=True)
+
+    def result(out_trials, partial):
+        ts = sorted(out_trials, key=lambda r: order[(r["strategy"], r["seed"], r["trial"])])
+        return {"seeds": seeds, "trials_per_seed": a.trials, "strategies": strategies, "queries": queries,
+                "perception": a.perception, "settings": settings, "partial": partial,
+                "summary": summarize(ts, strategies), "paper": PAPER, "trials": ts}
+
+    def on_result(task, r):
+        if "error" in r:
+            r = {"strategy": task.args["strategy"], "seed": task.args["seed"], "trial": task.args["trial"],
+                 "error": r["error"]}
+        trials.append(r)
+        _write(path, result(trials, partial=True))
+
+    try:
+        with Executor(a.jobs, a.scheduler) as ex, progress(total=len(tasks), desc="missions",
+                                                           unit="mission") as bar:
+            print(f"bench mission: running on {ex.where}" + (f" (started in {ex.startup_s:.1f} s)"
+                                                             if ex.startup_s else ""), flush=True)
+            for task, r in ex.as_completed(tasks):
+                on_result(task, r)
+                say(bar, _line(trials[-1]))
+                bar.update(1)
+            workers = ex.n_workers()
+    except ExecutorError as e:
+        print(f"sos bench mission: {e}", file=sys.stderr)
+        return 2
+    out = result(trials, partial=False)
+    ran = [t for t in trials if "task_s" in t]
+    out |= {"wall_s_total": round(time.time() - t0, 1), "jobs": a.jobs, "scheduler": a.scheduler,
+            "workers": workers, "task_s_sum": round(sum(t["task_s"] for t in ran), 1)}
+    if ran and out["wall_s_total"] > 0:
+        out["speedup"] = round(out["task_s_sum"] / out["wall_s_total"], 2)
+    _write(path, out)
+    md = table(out["summary"])
     path.with_suffix(".md").write_text(md + "\n")
     print(md)
-    print(f"bench mission: wrote {path} and {path.with_suffix('.md')} in {out['wall_s_total']:.0f} s")
+    print(f"bench mission: wrote {path} and {path.with_suffix('.md')}: {len(ran)} missions in "
+          f"{out['wall_s_total']:.0f} s on {workers} worker(s)" + (
+              f"; {out['task_s_sum']:.0f} s of missions one after another would take: speed-up "
+              f"{out['speedup']:.2f}x" if "speedup" in out else ""))
+    errors = [t for t in out["trials"] if "error" in t]
+    if errors:
+        print(f"bench mission: {len(errors)} of {len(out['trials'])} trials failed (see above)", file=sys.stderr)
+        return 1
     return 0
 
 

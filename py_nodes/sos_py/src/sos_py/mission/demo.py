@@ -16,7 +16,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from sos_py.common.config import workspace_root
+from sos_py.common.config import ConfigError, add_params_argument, load_params, section, workspace_root
 
 from .model import STRATEGIES, MissionInputError, MissionParams, np_free
 
@@ -43,13 +43,44 @@ def _blob_dict(b, tr, truth) -> dict:
     return out
 
 
+# the --params sections a simulated mission reads (planner and exploration: from mission.yaml)
+DEMO_SECTIONS = ("mission", "navigation", "floor", "far", "vop", "sim")
+MAX_TRIALS = 1000          # trials of a seed: seed and trial make one simulator/strategy seed
+
+
+def trial_seed(seed: int, trial: int) -> int:
+    """The simulator's and the strategy's seed of trial ``trial`` of arena ``seed``."""
+    if seed < 0 or not 0 <= trial < MAX_TRIALS:
+        raise MissionInputError(f"arena seed must be >= 0 and trial in [0, {MAX_TRIALS - 1}], "
+                                f"got seed {seed}, trial {trial}")
+    return seed * MAX_TRIALS + trial
+
+
+def far_override(overrides: dict | None) -> str | None:
+    """The far model a --params file names (``far: {model: ...}``), workspace-relative like far.yaml."""
+    m = ((overrides or {}).get("far") or {}).get("model")
+    if not m:
+        return None
+    return str(m if Path(m).is_absolute() else workspace_root() / m)
+
+
+def vop_dir_override(overrides: dict | None) -> Path | None:
+    d = ((overrides or {}).get("vop") or {}).get("dir")
+    if not d:
+        return None
+    return Path(d) if Path(d).is_absolute() else workspace_root() / d
+
+
 def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | None = None,
               trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
               far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
-              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera") -> dict:
+              picture: bool = True, log=print, cancel_hook=None, perception: str = "camera",
+              overrides: dict | None = None) -> dict:
     """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
     robot's start pose (same layout), as the benchmark asks. ``perception`` other than "camera"
-    replaces far perception by ground truth (evaluation only: simports.SimConfig)."""
+    replaces far perception by ground truth (evaluation only: simports.SimConfig).
+    ``overrides``: {section: values} from a --params file (``common.config.load_params``),
+    laid over the package's parameter files; explicit arguments win over both."""
     import numpy as np
 
     from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena
@@ -62,8 +93,10 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
 
     t_wall = time.time()
     queries = list(queries or DEFAULT_QUERIES)
-    params = MissionParams.load(strategy=strategy, budget_m=budget_m, budget_s=budget_s, seed=seed * 1000 + trial)
-    far_model, far_path = load_far_model(far_model_path)
+    explicit = {"strategy": strategy, "budget_m": budget_m, "budget_s": budget_s, "seed": trial_seed(seed, trial)}
+    params = MissionParams.from_dict(section("mission", overrides) | {k: v for k, v in explicit.items()
+                                                                       if v is not None})
+    far_model, far_path = load_far_model(far_model_path or far_override(overrides))
     bad = [q for q in queries if q not in far_model.objects]
     if bad:
         raise MissionInputError(f"unknown quer{'y' if len(bad) == 1 else 'ies'} {', '.join(map(repr, bad))}; "
@@ -76,12 +109,11 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
         x, y, _ = arena.robot_start
         arena.robot_start = (x + float(rng.uniform(-0.3, 0.3)), y + float(rng.uniform(-0.5, 0.5)),
                              float(rng.uniform(-0.5, 0.5)))
-    from sos_py.common.config import read_yaml
     from sos_py.sim.kinematics import OdomNoise
     # the simulator node's odometry error (config/sim.yaml): the same robot in both
-    odom = read_yaml(workspace_root() / "py_nodes" / "sos_py" / "config" / "sim.yaml").get("odom", {})
-    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**odom))
-    vops, vop_src = load_vops(queries)
+    odom = section("sim", overrides).get("odom", {})
+    world = World(arena, seed=trial_seed(seed, trial), odom_noise=OdomNoise(**odom))
+    vops, vop_src = load_vops(queries, vop_dir_override(overrides))
     interim = [f"VOP of {c}: {s}" for c, s in vop_src.items() if s.startswith("interim")]
     rec = None
     if out_dir is not None:
@@ -96,7 +128,8 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
         if bag:
             from .record import BagRecorder
             rec = BagRecorder(out_dir / "mission.bag")
-    ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec)
+    ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec,
+                     overrides=overrides)
     interim = ports.interim + interim        # map / near recognition fallbacks, if any were used
     if rec is not None:
         rec.grid_fn, rec.path_fn = ports.grid, (lambda: ports.path)
@@ -113,7 +146,8 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
                 (ev.phase == "navigate" and "could not" in ev.message):
             log(f"[{ev.t:6.1f} s {ev.path_length_m:5.1f} m] {ev.phase:>16}: {ev.message}")
 
-    mission = Mission(ports, queries, params, vops, viewpoint_params(), on_event)
+    vp_over = ((overrides or {}).get("vop") or {}).get("viewpoints")
+    mission = Mission(ports, queries, params, vops, viewpoint_params(vp_over), on_event)
     found_live_ref = mission.found
     found_live = found_live_ref
     if cancel_hook is not None:
@@ -171,12 +205,17 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
     return rep
 
 
+def _warn(line: str) -> None:
+    print(line, file=sys.stderr)
+
+
 def _parser():
     p = argparse.ArgumentParser(prog="sos demo", description=__doc__.split("\n\n")[0])
     p.add_argument("--seed", type=int, default=1, help="arena seed (default 1)")
     p.add_argument("--queries", default=None,
                    help="comma-separated object classes (default shampoo_bottle,cookie_pack,tool_pack)")
-    p.add_argument("--strategy", default="full", help=f"one of {', '.join(STRATEGIES)}")
+    p.add_argument("--strategy", default=None,
+                   help=f"one of {', '.join(STRATEGIES)} (default: mission.yaml's, i.e. full)")
     p.add_argument("--out", default=None, help="run folder (default out/demo_<strategy>_<seed>)")
     p.add_argument("--trial", type=int, default=0, help="trial number: other object yaws and start pose")
     p.add_argument("--budget-m", type=float, default=None, help="path budget in m (mission.yaml)")
@@ -184,6 +223,7 @@ def _parser():
     p.add_argument("--objects", type=int, default=20, help="objects in the arena (default 20)")
     p.add_argument("--far-model", default=None, help="far GMM model file (default from far.yaml)")
     p.add_argument("--no-bag", action="store_true", help="do not write mission.bag")
+    add_params_argument(p)
     return p
 
 
@@ -191,6 +231,13 @@ def main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     from .models import ModelMissing
     from .simports import PortError
+    try:
+        overrides = load_params(args.params, DEMO_SECTIONS, _warn) if args.params else None
+        args.strategy = args.strategy or section("mission", overrides)["strategy"]
+        trial_seed(args.seed, args.trial)
+    except (ConfigError, MissionInputError) as e:
+        print(f"sos demo: {e}", file=sys.stderr)
+        return 2
     if args.strategy not in STRATEGIES:
         print(f"sos demo: unknown strategy '{args.strategy}'; one of {', '.join(STRATEGIES)}", file=sys.stderr)
         return 2
@@ -215,7 +262,7 @@ def main(argv: list[str]) -> int:
     try:
         rep = run_trial(args.seed, queries, args.strategy, out, args.trial, args.budget_m, args.budget_s,
                         args.far_model, args.objects, bag=not args.no_bag, cancel_hook=hook,
-                        log=lambda s: print(s, flush=True))
+                        log=lambda s: print(s, flush=True), overrides=overrides)
     except (MissionInputError, ModelMissing, PortError, ValueError) as e:
         print(f"sos demo: {e}", file=sys.stderr)
         return 2

@@ -37,14 +37,12 @@ def far_model_path(explicit: str | None = None) -> Path:
                        "py_nodes/sos_py/models/far_library.npz")
 
 
-def far_params() -> dict:
+def far_params(overrides: dict | None = None) -> dict:
     """The far guess's fusion settings from ``config/far.yaml`` (what the far_guess node reads),
-    so lockstep missions fuse views as the ROS stack does."""
-    import yaml
-    try:
-        cfg = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml")) or {}
-    except OSError:
-        cfg = {}
+    with a --params file's ``far`` section on top, so lockstep missions fuse views as the ROS
+    stack does."""
+    from sos_py.common.config import section
+    cfg = section("far", overrides)
     return {k: cfg[k] for k in ("ep_threshold", "p_clip", "use_chamfer", "pose_min_score") if k in cfg}
 
 
@@ -79,12 +77,13 @@ def interim_vop(class_name: str):
                                                        "symmetry/size metadata", "slim_wide": cls.slim_wide})
 
 
-def load_vops(classes) -> tuple[dict, dict]:
-    """(VOP per class, where each came from: 'trained <file>' or 'interim')."""
+def load_vops(classes, directory: Path | None = None) -> tuple[dict, dict]:
+    """(VOP per class, where each came from: 'trained <file>' or 'interim'); from ``directory``,
+    else vop.yaml's ``dir``."""
     from sos_py.vop.config import vop_dir
     from sos_py.vop.vop import Vop, VopError
     out, src = {}, {}
-    d = vop_dir()
+    d = directory or vop_dir()
     for c in classes:
         for ext in (".json", ".npz"):
             f = d / f"{c}{ext}"

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sos_py.common.config import load_yaml, workspace_root
+from sos_py.common.config import load_yaml
 from sos_py.nav.grid import Grid
 from sos_py.sim.kinematics import pose_matrix, wrap_angle
 
@@ -260,7 +260,7 @@ class SimPorts:
     detection, belief, plan and pose for the bag (mission/record.py)."""
 
     def __init__(self, world, queries, far_model=None, recognizer=None, config: SimConfig | None = None,
-                 recorder=None, log=None):
+                 recorder=None, log=None, overrides: dict | None = None):
         from sos_py.floor.params import FloorParams
         from sos_py.floor.segmenter import FloorSegmenter
         from sos_py.nav.navigator import Navigator, NavigatorParams
@@ -273,10 +273,10 @@ class SimPorts:
         self.queries = list(queries)
         self.recorder = recorder
         self.log = log or (lambda s: None)
-        self.segmenter = FloorSegmenter(FloorParams.load(), world.camera)
-        import yaml
-        nav = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "nav.yaml"))
-        self.navigator = Navigator(NavigatorParams.from_dict(nav.get("navigation", {}),
+        # floor / navigation / far settings: the package's files with a --params file's on top
+        from sos_py.common.config import section
+        self.segmenter = FloorSegmenter(FloorParams.from_dict(section("floor", overrides)), world.camera)
+        self.navigator = Navigator(NavigatorParams.from_dict(section("navigation", overrides),
                                                             load_yaml("robot.yaml")["robot"]))
         x0, y0, x1, y1 = world.arena.bounds
         # the map covers the room plus a margin; its size is not knowledge of the objects
@@ -295,7 +295,7 @@ class SimPorts:
         if far_model is not None:
             from sos_py.far.guess import FarGuesser
             from .models import far_params
-            self.guesser = FarGuesser(far_model, self.queries, **far_params())
+            self.guesser = FarGuesser(far_model, self.queries, **far_params(overrides))
         self.recognizer = recognizer
         if recognizer is None:
             from .nearport import NearPort, NearPortError

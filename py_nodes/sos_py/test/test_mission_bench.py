@@ -1,0 +1,69 @@
+"""Tier 3 (short simulated missions): ./sos bench mission on a Dask LocalCluster against one
+process, its fail-fast start-up, --resume, and the demo's seed checks."""
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+
+from sos_py.mission import bench, demo
+
+# two cheap trials: greedy (no decision graph, whose anytime search reads the wall clock) and
+# a 2 m budget, ~10 s each on an idle machine
+ARGS = ["--seeds", "1", "--trials", "2", "--strategies", "greedy", "--budget-m", "2"]
+VARIES = {"wall_s", "task_s", "wall_s_mean", "wall_s_total", "task_s_sum", "speedup", "jobs", "workers"}
+
+
+def _comparable(x):
+    if isinstance(x, dict):
+        return {k: _comparable(v) for k, v in x.items() if k not in VARIES}
+    if isinstance(x, list):
+        return [_comparable(v) for v in x]
+    return x
+
+
+def test_two_workers_merge_to_what_one_process_gives(tmp_path):
+    one, two = tmp_path / "one.json", tmp_path / "two.json"
+    assert bench.main(ARGS + ["--jobs", "1", "--json", str(one)]) == 0
+    assert bench.main(ARGS + ["--jobs", "2", "--json", str(two)]) == 0
+    a, b = json.loads(one.read_text()), json.loads(two.read_text())
+    assert b["workers"] == 2 and a["workers"] == 1 and not b["partial"]
+    assert [(t["seed"], t["trial"]) for t in b["trials"]] == [(1, 0), (1, 1)]
+    assert all("error" not in t for t in a["trials"])
+    assert _comparable(a) == _comparable(b)
+    # a resume of the finished run has nothing left to do; with other settings it refuses
+    t0 = time.time()
+    assert bench.main(ARGS + ["--jobs", "1", "--resume", str(one)]) == 0
+    assert time.time() - t0 < 10
+    assert _comparable(json.loads(one.read_text())) == _comparable(a)
+    assert bench.main(ARGS[:-1] + ["3", "--resume", str(one)]) == 2
+
+
+def test_a_bad_mission_key_ends_the_bench_within_5_s(tmp_path):
+    params = tmp_path / "mine.yaml"
+    params.write_text("mission:\n  budget_m: 5.0\n  ep_treshold: 0.3\n")
+    t0 = time.time()
+    p = subprocess.run([sys.executable, "-m", "sos_py.cli", "bench", "mission", "--seeds", "1-8", "--trials", "2",
+                        "--params", str(params), "--json", str(tmp_path / "out.json")],
+                       capture_output=True, text=True, timeout=60)
+    assert time.time() - t0 < 5.0
+    assert p.returncode == 2
+    assert str(params) in p.stderr and "mission.ep_treshold" in p.stderr and "ep_threshold" in p.stderr
+    assert not (tmp_path / "out.json").exists()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--seed", "-1"], ["seed -1", "seed must be >= 0"]),
+    (["--seed", "2", "--trial", "1000"], ["trial 1000"]),
+])
+def test_demo_rejects_bad_seeds_as_given(argv, words, capsys):
+    assert demo.main(argv) == 2
+    err = capsys.readouterr().err
+    assert all(w in err for w in words) and "-1000" not in err
+
+
+def test_trial_seeds_are_distinct_and_the_bench_refuses_negative_seeds(tmp_path, capsys):
+    assert demo.trial_seed(0, 999) < demo.trial_seed(1, 0) == 1000
+    assert bench.main(["--seeds", "-1", "--json", str(tmp_path / "x.json")]) == 2
+    assert "seeds >= 0" in capsys.readouterr().err
