@@ -32,6 +32,9 @@
   <exec_depend>python3-networkx</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-dask</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>graphviz</exec_depend>
   <exec_depend>cv_bridge</exec_depend>
   <exec_depend>rosbag</exec_depend>

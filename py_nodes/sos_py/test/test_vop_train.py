@@ -83,9 +83,19 @@ def test_train_and_bench_commands_with_synthetic_backend(tmp_path, capsys):
     assert "not the target figure" in capsys.readouterr().out
 
 
+def test_train_on_two_workers_gives_the_vops_of_one(tmp_path):
+    args = ["--backend", "synthetic", "--classes", "slim,symmetric,cuboid", "--angle-bin", "30",
+            "--r-limit", "1.25", "--trials", "2"]
+    assert train.main(args + ["--out", str(tmp_path / "one")]) == 0
+    assert train.main(args + ["--out", str(tmp_path / "two"), "--jobs", "2"]) == 0
+    for c in ("slim", "symmetric", "cuboid"):
+        a, b = Vop.load(tmp_path / "one" / f"{c}.json"), Vop.load(tmp_path / "two" / f"{c}.json")
+        assert a.p.tolist() == b.p.tolist() and a.n.tolist() == b.n.tolist()
+
+
 def test_commands_report_bad_input_without_traceback(tmp_path, capsys):
     assert train.main(["--backend", "synthetic", "--classes", "nope", "--out", str(tmp_path)]) == 1
-    assert "synthetic backend knows classes" in capsys.readouterr().err
+    assert "unknown class(es) nope; the synthetic backend knows slim" in capsys.readouterr().err
     assert bench.main(["--backend", "synthetic", "--vops", str(tmp_path / "none")]) == 1
     assert "does not exist" in capsys.readouterr().err
     with pytest.raises(SystemExit):

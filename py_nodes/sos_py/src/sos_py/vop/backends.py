@@ -168,12 +168,11 @@ class NearToolRecognizer:
 
 
 def default_near_model() -> Path:
-    import os
+    """$SOS_NEAR_MODEL, else the committed model the missions use (cpp_nodes/sos_cpp/models/
+    near_library): a fresh clone trains and benches VOPs without ./sos train near."""
+    from ..mission.nearport import default_model
 
-    from ..common.config import workspace_root
-
-    env = os.environ.get("SOS_NEAR_MODEL")
-    return Path(env) if env else workspace_root() / "out" / "near" / "model"
+    return default_model()
 
 
 def near_backend(cls: str, seed: int, model_dir: str | None = None):
@@ -183,8 +182,8 @@ def near_backend(cls: str, seed: int, model_dir: str | None = None):
 
     model = Path(model_dir) if model_dir else default_near_model()
     if not (model / "classifier.yaml").exists():
-        raise VopError(f"no near recognizer model in {model}; run ./sos train near "
-                       f"(or set SOS_NEAR_MODEL)")
+        raise VopError(f"no near recognizer model in {model} (no classifier.yaml); set SOS_NEAR_MODEL "
+                       f"to a model made by ./sos train near, or unset it for the committed one")
     try:
         render = SimSceneView(cls)
     except ValueError as e:

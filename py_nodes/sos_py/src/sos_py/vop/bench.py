@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..common.config import add_params_argument
+from ..common.executor import Task, add_arguments, check_arguments, run_tasks
 from . import backends
 from .cvop import Blob, GridSpec, OccupancyGrid, QueryBelief
 from .viewpoints import ViewpointParams, frame_indices, plan_viewpoints
@@ -110,6 +112,17 @@ def _line(name: str, r: dict, extra: str = "") -> str:
             f"  gain {r['gain_points']:+5.1f} pts{extra}")
 
 
+def bench_task(vop: dict, backend: str, seed: int, trials: int, yaw_err: float, give_belief: bool,
+               viewpoints: dict | None) -> dict:
+    """One class's bench (a task of common.executor: its own process)."""
+    from .config import viewpoint_params
+
+    v = Vop.from_dict(vop)
+    make, _, _ = backends.get(backend)
+    render, recognize, _ = make(v.object_class, seed)
+    return bench_class(v, render, recognize, trials, yaw_err, seed, viewpoint_params(viewpoints), give_belief)
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="sos bench vop", description=__doc__.splitlines()[0])
     ap.add_argument("--json", default=None, help="write the figures to this JSON file")
@@ -124,24 +137,36 @@ def main(argv: list[str]) -> int:
                     help="give the planner a Gaussian yaw belief of sigma --yaw-err (the CVOP averages "
                          "over it), not only the estimate")
     ap.add_argument("--seed", type=int, default=1000, help="differs from training's on purpose")
+    add_arguments(ap, jobs=1)
+    add_params_argument(ap)
     a = ap.parse_args(argv)
-    from ..common.config import workspace_root
+    from ..common.config import ConfigError, load_params, workspace_root
     from .config import viewpoint_params
+    from .train import check_backend
 
     try:
+        if check_arguments(a):
+            raise VopError(check_arguments(a))
+        over = load_params(a.params, ("vop",), lambda s: print(s, file=sys.stderr)) if a.params else {}
+        vp_over = (over.get("vop") or {}).get("viewpoints")
         root = workspace_root()
-        backend, _, default_dir = backends.get(a.backend)
+        _, _, default_dir = backends.get(a.backend)
         vdir = Path(a.vops) if a.vops else root / default_dir
         vops = load_vops(vdir, a.classes.split(",") if a.classes else None)
         if not vops:
             raise VopError(f"no VOP files in {vdir}; run ./sos train vop first")
-        params = viewpoint_params()
-        per_class = {}
-        for k, (cls, vop) in enumerate(sorted(vops.items())):
-            render, recognize, _ = backend(cls, a.seed + k)
-            per_class[cls] = bench_class(vop, render, recognize, a.trials, a.yaw_err, a.seed + k, params,
-                                         a.yaw_belief)
-            print(f"{cls}: done ({per_class[cls]['trials']} trials)", flush=True)
+        check_backend(a.backend, sorted(vops))
+        viewpoint_params(vp_over)
+        tasks = [Task(cls, "sos_py.vop.bench:bench_task",
+                      {"vop": vop.to_dict(), "backend": a.backend, "seed": a.seed + k, "trials": a.trials,
+                       "yaw_err": a.yaw_err, "give_belief": a.yaw_belief, "viewpoints": vp_over})
+                 for k, (cls, vop) in enumerate(sorted(vops.items()))]
+        res = run_tasks(tasks, a.jobs, a.scheduler, desc="VOP bench", unit="class", describe=lambda t, r: (
+            f"{t.key}: ERROR {r['error']}" if "error" in r else f"{t.key}: done ({r['trials']} trials)"))
+        failed = {k: r["error"] for k, r in res.items() if "error" in r}
+        if failed:
+            raise VopError(f"{len(failed)} class(es) failed: " + "; ".join(f"{k}: {e}" for k, e in failed.items()))
+        per_class = {cls: res[cls] for cls in sorted(res)}
         overall = {}
         for where, title in (("viewpoint", "one view from the viewpoint (like 000 Fig. 9)"),
                              ("approach", "frames along the approach (001 III-E)")):
@@ -162,7 +187,7 @@ def main(argv: list[str]) -> int:
             Path(a.json).parent.mkdir(parents=True, exist_ok=True)
             Path(a.json).write_text(json.dumps(out, indent=1) + "\n")
             print(f"wrote {a.json}")
-    except (VopError, RuntimeError, OSError) as e:
+    except (VopError, ConfigError, RuntimeError, OSError) as e:
         print(f"sos bench vop: {e}", file=sys.stderr)
         return 1
     return 0

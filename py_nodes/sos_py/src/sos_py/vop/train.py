@@ -23,6 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import __version__
+from ..common.executor import ExecutorError, Task, add_arguments, check_arguments, run_tasks
 from . import backends
 from .vop import Vop, VopError, ring_best, vop_from_trials
 
@@ -95,14 +96,31 @@ def write_index(folder: Path) -> Path:
     return path
 
 
-def main(argv: list[str]) -> int:
-    from .config import vop_yaml
+def check_backend(backend: str, classes: list[str]) -> None:
+    """Unknown classes, a missing near model or tool: VopError before any work is sent out."""
+    make, known, _ = backends.get(backend)
+    unknown = [c for c in classes if c not in known()]
+    if unknown or not classes:
+        raise VopError(f"unknown class(es) {', '.join(unknown) or '(none given)'}; the {backend} backend "
+                       f"knows {', '.join(known())}")
+    if backend == "near":
+        from ..near.tools import tool_path
+        tool_path("sos_near_bench")
+        make(classes[0], 0)
 
-    try:
-        cfg = dict(vop_yaml().get("train", {}))
-    except VopError as e:
-        print(f"sos train vop: {e}", file=sys.stderr)
-        return 1
+
+def train_class(cls: str, backend: str, seed: int, build: dict, command: str) -> dict:
+    """One class's VOP (a task of common.executor: its own process); the VOP as a dict."""
+    make, _, _ = backends.get(backend)
+    render, recognize, prov = make(cls, seed)
+    prov["command"] = command
+    prov["date"] = _dt.date.today().isoformat()
+    t0 = time.time()
+    v = build_vop(cls, render, recognize, seed=seed, provenance=prov, **build)
+    return {"vop": v.to_dict(), "seconds": round(time.time() - t0, 1)}
+
+
+def _parser(cfg: dict) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="sos train vop", description=__doc__.splitlines()[0])
     ap.add_argument("--classes", default=None,
                     help="comma-separated object classes (default: all the backend knows)")
@@ -122,32 +140,65 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--trials", type=int, default=int(cfg.get("trials_per_cell", 8)), help="views per cell")
     ap.add_argument("--smooth", type=float, default=float(cfg.get("smooth", 0.5)),
                     help="weight of the 8 neighbouring cells' trials (0 = none)")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=0, help="class k of the list gets seed + k")
     ap.add_argument("--png", action="store_true", help="also draw each VOP as <class>.png")
-    a = ap.parse_args(argv)
+    add_arguments(ap, jobs=1)
+    return ap
+
+
+def main(argv: list[str]) -> int:
     from ..common.config import workspace_root
+    from .config import vop_yaml
 
     try:
+        cfg = dict(vop_yaml().get("train", {}))
+    except VopError as e:
+        print(f"sos train vop: {e}", file=sys.stderr)
+        return 1
+    a = _parser(cfg).parse_args(argv)
+    try:
+        if check_arguments(a):
+            raise VopError(check_arguments(a))
+        if a.trials < 1:
+            raise VopError("trials_per_cell must be >= 1")
         root = workspace_root()
         backend, default_classes, default_out = backends.get(a.backend)
         classes = a.classes.split(",") if a.classes else default_classes()
         out = Path(a.out) if a.out else root / default_out
-        for k, cls in enumerate(classes):
-            render, recognize, prov = backend(cls, a.seed + k)
-            prov["command"] = "sos train vop " + " ".join(argv)
-            prov["date"] = _dt.date.today().isoformat()
-            v = build_vop(cls, render, recognize, angle_bin_deg=a.angle_bin, r_min=a.r_min,
-                          r_step=a.r_step, r_limit=a.r_limit, trials_per_cell=a.trials, floor=a.floor,
-                          smooth=a.smooth, seed=a.seed + k,
-                          provenance=prov, progress=lambda s: print(s, flush=True))
-            path = v.save(out / f"{cls}.json")
-            if a.png:
-                v.plot(out / f"{cls}.png")
-            best = v.best_angles_deg(2)
-            write_index(out)  # after every class, so a failed later class keeps the earlier ones
-            print(f"{cls}: r {v.r_min:.2f}-{v.r_max:.2f} m, mean P {v.p.mean():.2f}, "
-                  f"best angles {best.round(0).tolist()} -> {path}")
-    except (VopError, RuntimeError, OSError) as e:
+        check_backend(a.backend, classes)
+    except (VopError, RuntimeError, OSError, ValueError) as e:
         print(f"sos train vop: {e}", file=sys.stderr)
         return 1
-    return 0
+    build = {"angle_bin_deg": a.angle_bin, "r_min": a.r_min, "r_step": a.r_step, "r_limit": a.r_limit,
+             "trials_per_cell": a.trials, "floor": a.floor, "smooth": a.smooth}
+    tasks = [Task(cls, "sos_py.vop.train:train_class",
+                  {"cls": cls, "backend": a.backend, "seed": a.seed + k, "build": build,
+                   "command": "sos train vop " + " ".join(argv)}) for k, cls in enumerate(classes)]
+
+    def on_result(task, res):
+        if "error" in res:
+            return
+        v = Vop.from_dict(res["vop"], task.key)
+        v.save(out / f"{task.key}.json")
+        if a.png:
+            v.plot(out / f"{task.key}.png")
+        write_index(out)  # after every class, so a failed later class keeps the earlier ones
+
+    def line(task, res):
+        if "error" in res:
+            return f"{task.key}: ERROR {res['error']}"
+        v = Vop.from_dict(res["vop"], task.key)
+        return (f"{task.key}: r {v.r_min:.2f}-{v.r_max:.2f} m, mean P {v.p.mean():.2f}, best angles "
+                f"{v.best_angles_deg(2).round(0).tolist()} in {res['seconds']:.0f} s -> {out / (task.key + '.json')}")
+
+    t0 = time.time()
+    try:
+        res = run_tasks(tasks, a.jobs, a.scheduler, desc="VOP classes", on_result=on_result, describe=line,
+                        unit="class")
+    except (ExecutorError, VopError, OSError) as e:
+        print(f"sos train vop: {e}", file=sys.stderr)
+        return 1
+    failed = [k for k, r in res.items() if "error" in r]
+    print(f"sos train vop: {len(res) - len(failed)} of {len(res)} classes in {time.time() - t0:.0f} s on "
+          f"{a.jobs if not a.scheduler else a.scheduler} worker(s)" + (f"; failed: {', '.join(failed)}" if failed else ""))
+    return 1 if failed else 0
