@@ -197,3 +197,13 @@ def add_params_argument(parser) -> None:
     parser.add_argument("--params", default=None, metavar="FILE.yaml",
                         help="override the package's parameters: sections " + ", ".join(SECTIONS)
                         + " as in py_nodes/sos_py/config/*.yaml (validated at start)")
+
+
+def params_from_args(args, prog: str, used: tuple[str, ...]) -> dict:
+    """``args.params`` loaded and validated for a command that reads the sections ``used``
+    ({} without --params); ConfigError as from load_params."""
+    import sys
+
+    if not getattr(args, "params", None):
+        return {}
+    return load_params(args.params, used, lambda line: print(f"{prog}: {line}", file=sys.stderr))

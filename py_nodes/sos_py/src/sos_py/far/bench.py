@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sos_py.common.config import ConfigError, add_params_argument, params_from_args, section
+
 from . import features as F
 from .model import ModelError, load
 from .pose import PoseEstimator
@@ -66,14 +68,21 @@ def main(argv: list[str]) -> int:
     p.add_argument("--images", help="folder of test blobs (objN__DEG.png on dark background)")
     p.add_argument("--n", type=int, default=200, help="blobs to time")
     p.add_argument("--json", default=None, help="write the figures here")
+    add_params_argument(p)
     args = p.parse_args(argv)
+    try:
+        train = section("far", params_from_args(args, "sos bench far", ("far",))).get("train") or {}
+    except ConfigError as e:
+        print(f"sos bench far: {e}", file=sys.stderr)
+        return 2
     _limits = _one_core()  # noqa: F841  (kept alive for the run)
     rng = np.random.default_rng(0)
     try:
         if args.model:
             model = load(args.model)
         else:
-            model = fit_model(synthetic_samples(50, 18, seed=1), TrainConfig(n_aug=4), log=lambda *_: None)
+            cfg = TrainConfig(**{**{k: tuple(v) if isinstance(v, list) else v for k, v in train.items()}, "n_aug": 4})
+            model = fit_model(synthetic_samples(50, 18, seed=1), cfg, log=lambda *_: None)
         if args.images:
             from .train import list_images
             files = list_images(args.images)[: args.n]

@@ -73,8 +73,10 @@ def render_views(names, azimuths_deg, distances_m, cache: Path | None = None, lo
     path = Path(cache) / f"library_views_{key}.npz" if cache else None
     if path and path.is_file():
         return _load_cache(path)
+    from sos_py.common.executor import progress
+
     samples, rendered, closer = [], 0, []
-    for n in names:
+    for n in progress(names, desc="far library: rendering", unit="object"):
         got = []
         for a in az:
             for d in dist:

@@ -199,7 +199,9 @@ def fit_model(samples: list[Sample], cfg: TrainConfig, provenance: dict | None =
         dict_y.append(yaw)
         dict_i.append(gi)
         dict_m.append(mi)
-    for s in samples:
+    from sos_py.common.executor import progress
+
+    for s in progress(samples, desc="far train: descriptors", unit="image"):
         for img, mask in _views(s, cfg, rng):
             m = mask if mask is not None else F.mask_from_dark_background(img)
             try:
@@ -222,7 +224,8 @@ def fit_model(samples: list[Sample], cfg: TrainConfig, provenance: dict | None =
     pca = PCA(k, random_state=cfg.seed).fit((X - mean) / scale)
     Z = pca.transform((X - mean) / scale)
 
-    gmms = [_fit_gmm(Z[yo == i], cfg) for i in range(len(objects))]
+    gmms = [_fit_gmm(Z[yo == i], cfg) for i in progress(range(len(objects)), desc="far train: GMMs",
+                                                          unit="object")]
     temperature = _calibrate(Z, yo, yy, gmms, cfg) if cfg.calibrate else 1.0
     comp_object = np.concatenate([np.full(g.n_components, i, np.int32) for i, g in enumerate(gmms)])
     model = FarModel(

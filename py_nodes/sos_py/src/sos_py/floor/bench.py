@@ -21,6 +21,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from sos_py.common.config import add_params_argument, params_from_args, section
+from sos_py.common.executor import interactive, progress
 from sos_py.near.tools import ToolError
 
 from .baseline import CPP_METHOD, cpp_status, run_depth_baseline
@@ -248,7 +250,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--baseline", type=float, default=0.3, help="m driven between the frames (0.3)")
     ap.add_argument("--extra-small", type=int, default=8,
                     help="objects under 5 cm added to each arena (default 8; 0 = arena as generated)")
-    ap.add_argument("--params", default=None, help="floor.yaml (default: the package's config)")
+    add_params_argument(ap)
     ap.add_argument("--variants", default="", help=f"extra configurations to compare, comma list of "
                     f"{','.join(VARIANTS)} or 'all'")
     ap.add_argument("--set", action="append", default=[], metavar="GROUP_NAME=VALUE",
@@ -261,11 +263,11 @@ def main(argv: list[str]) -> int:
     a = ap.parse_args(argv)
     try:
         seeds = parse_seeds(a.seeds)
-        params = FloorParams.load(a.params)
+        params = FloorParams.from_dict(section("floor", params_from_args(a, "sos bench segmentation", ("floor",))))
         if a.set:
             over = dict(kv.split("=", 1) for kv in a.set)
             params = FloorParams.from_dict({**asdict(params), **over})
-    except ValueError as e:
+    except ValueError as e:  # ConfigError too
         print(f"sos bench segmentation: {e}", file=sys.stderr)
         return 2
     variants = list(VARIANTS) if a.variants == "all" else [v for v in a.variants.split(",") if v]
@@ -303,7 +305,7 @@ def main(argv: list[str]) -> int:
     method_d = None
     ref = reference_slic_ms()
     t_start = time.time()
-    for seed in seeds:
+    for seed in progress(seeds, desc="segmentation", unit="arena"):
         for f1, f2, o1, o2, truth, T_bo in make_pairs(seed, a.pairs, a.baseline, a.extra_small):
             T1, T2 = _pose(*o1) @ T_bo, _pose(*o2) @ T_bo
             T_c2_c1 = np.linalg.inv(T2) @ T1
@@ -328,8 +330,9 @@ def main(argv: list[str]) -> int:
                 rows_d.extend(object_rows(f2, truth, T_bo, sc))
                 frames_d.append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
                                  "ms": ms})
-        print(f"seed {seed}: {len(frames['default'])} frames so far ({time.time() - t_start:.0f} s)",
-              file=sys.stderr)
+        if not interactive():
+            print(f"seed {seed}: {len(frames['default'])} frames so far ({time.time() - t_start:.0f} s)",
+                  file=sys.stderr)
     out = {"command": "sos bench segmentation " + " ".join(argv), "seeds": seeds, "pairs_per_seed": a.pairs,
            "baseline_m": a.baseline, "extra_small_objects": a.extra_small, "reference_slic_640x480_10it_ms": ref,
            "timing": "CPU thread time of one segmentation (one core, cv2 single-threaded)",

@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from sos_py.common.config import add_params_argument, params_from_args
+
 from .explore import Explorer
 from .frontier import FrontierParams
 from .grid import FREE, OCCUPIED, UNKNOWN, Grid
@@ -159,15 +161,20 @@ def drive_in_sim(world, nav: Navigator, server: MapServer, goal, t: float = 0.0,
 
 
 def bench_exploration(tool, max_distance: float, max_time: float, resolution: float,
-                      max_range: float, camera_scale: float, seed: int = 0) -> dict:
+                      max_range: float, camera_scale: float, seed: int = 0, overrides: dict | None = None) -> dict:
     from sos_py.common.camera import kinect
     from sos_py.sim.arena import empty_arena
     from sos_py.sim.world import World
     arena = empty_arena()
     world = World(arena, camera=kinect().scaled(camera_scale), seed=seed)
-    params = NavigatorParams()
+    from sos_py.common.config import load_yaml, section
+    params = NavigatorParams.from_dict(section("navigation", overrides), load_yaml("robot.yaml")["robot"])
     nav = Navigator(params)
-    explorer = Explorer(FrontierParams(robot_radius=params.plan.lethal_radius),
+    ex = section("exploration", overrides)
+    explorer = Explorer(FrontierParams(robot_radius=params.plan.lethal_radius,
+                                       **{k: ex[k] for k in ("min_size", "blacklist_radius", "min_distance")
+                                          if k in ex}),
+                        view_distance=float(ex.get("view_distance", 1.0)),
                         footprint_radius=params.plan.robot_radius)
     x0, y0, x1, y1 = arena.bounds
     opts = map_options(resolution, max_range, bounds=(x0 - 0.3, y0 - 0.3, x1 + 0.3, y1 + 0.3))
@@ -243,10 +250,12 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--camera-scale", type=float, default=0.5,
                     help="image scale during exploration (0.5 = 320 x 240, for speed)")
     ap.add_argument("--skip-exploration", action="store_true")
+    add_params_argument(ap)
     args = ap.parse_args(argv)
     try:
+        overrides = params_from_args(args, "sos bench mapping", ("navigation", "exploration"))
         tool = find_tool(args.tool)
-    except FileNotFoundError as e:
+    except (FileNotFoundError, ValueError) as e:
         print(f"sos bench mapping: {e}", file=sys.stderr)
         return 2
     out_root = Path(tempfile.mkdtemp(prefix="sos_bench_mapping_"))
@@ -263,7 +272,7 @@ def main(argv: list[str]) -> int:
         if not args.skip_exploration:
             result["exploration"] = bench_exploration(tool, args.explore_distance, args.explore_time,
                                                       args.resolution, args.max_range,
-                                                      args.camera_scale)
+                                                      args.camera_scale, overrides=overrides)
     except RuntimeError as e:
         print(f"sos bench mapping: {e}", file=sys.stderr)
         return 1

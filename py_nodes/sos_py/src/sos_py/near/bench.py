@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sos_py.common.config import add_params_argument, params_from_args
+
 from .tools import ToolError, run_tool
 from .train import out_dir, render_training_set, train
 
@@ -70,6 +72,36 @@ def per_class(r: dict) -> dict:
     return {k: float(np.mean(v)) for k, v in sorted(acc.items())}
 
 
+def needed_models(skip: set) -> list[tuple[str, str]]:
+    """(keypoints, descriptor) of every model the parts not skipped use."""
+    need = [(kp, "pfhrgb") for kp in TABLE1] if "table1" not in skip else []
+    need += [("subsample2cm", d) for d in ("pfhrgb", "shotcolor")] if "table2" not in skip else []
+    need += [("subsample1cm", "pfhrgb")] if "fig7" not in skip else []
+    return list(dict.fromkeys(need))
+
+
+def train_task(data: str, model: str, keypoints: str, descriptor: str, words: int, seed: int,
+               extra: list) -> dict:
+    """One model (a task of common.executor: sos_near_train in its own process)."""
+    return train(Path(data), Path(model), keypoints, descriptor, words, seed, extra)
+
+
+def train_models(data: Path, models: Path, need, words: int, seed: int, extra: list, jobs: int) -> None:
+    """Train the models not yet in ``models``, ``jobs`` at a time; ToolError if any fails."""
+    from sos_py.common.executor import Task, run_tasks
+
+    todo = [(kp, d) for kp, d in need if not (models / f"{kp}_{d}" / "classifier.yaml").exists()]
+    tasks = [Task(f"{kp}+{d}", "sos_py.near.bench:train_task",
+                  {"data": str(data), "model": str(models / f"{kp}_{d}"), "keypoints": kp, "descriptor": d,
+                   "words": words, "seed": seed, "extra": extra}) for kp, d in todo]
+    res = run_tasks(tasks, jobs, desc="training models", unit="model", describe=lambda t, r: (
+        f"  {t.key}: ERROR {r['error']}" if "error" in r else
+        f"  trained {t.key}: cv accuracy {100 * r['cv_accuracy']:.1f}% ({r['seconds']:.0f} s)"))
+    failed = [f"{k}: {r['error']}" for k, r in res.items() if "error" in r]
+    if failed:
+        raise ToolError("; ".join(failed))
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="sos bench recognition", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -89,7 +121,18 @@ def main(argv: list[str]) -> int:
                     help="OpenMP threads per recognition; on a shared 2-core machine one thread "
                          "is faster than two (idle spinning of the second)")
     ap.add_argument("--seed", type=int, default=1)
+    add_params_argument(ap)
+    # the models are trained on files under out/near/bench: local workers only (no --scheduler)
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="views rendered and models trained in this many local processes (default 1)")
     args = ap.parse_args(argv)
+    try:
+        params_from_args(args, "sos bench recognition", ())   # its parameters are the C++ tool's own
+        if args.jobs < 1:
+            raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    except ValueError as e:
+        print(f"sos bench recognition: {e}", file=sys.stderr)
+        return 2
     svm_args = [] if args.svm_grid else ["--C", "10", "--gamma", "0.5"]
     skip = set(filter(None, args.skip.split(",")))
     t0 = time.time()
@@ -104,21 +147,18 @@ def main(argv: list[str]) -> int:
         root = out_dir() / "bench"
         tag = f"{len(classes)}c"
         train_dir = render_training_set(root / f"train_{tag}_{args.train_views}", classes,
-                                        args.train_views, args.seed, prefix="train")
+                                        args.train_views, args.seed, prefix="train", jobs=args.jobs)
         test_dir = render_training_set(root / f"test_{tag}_{args.test_views}", classes,
-                                       args.test_views, args.seed + 1000, prefix="test")
+                                       args.test_views, args.seed + 1000, prefix="test", jobs=args.jobs)
         models = root / f"models_{tag}"
         result: dict = {"classes": classes, "threads": args.threads,
                         "train_views_per_object": args.train_views,
                         "test_views_per_object": args.test_views, "words": args.words}
 
+        train_models(train_dir, models, needed_models(skip), args.words, args.seed, svm_args, args.jobs)
+
         def model_for(kp: str, desc: str) -> Path:
-            m = models / f"{kp}_{desc}"
-            if not (m / "classifier.yaml").exists():
-                s = train(train_dir, m, kp, desc, args.words, args.seed, svm_args)
-                print(f"  trained {kp}+{desc}: cv accuracy {100 * s['cv_accuracy']:.1f}% "
-                      f"({s['seconds']:.0f} s)")
-            return m
+            return models / f"{kp}_{desc}"
 
         if "table1" not in skip:
             rows = []

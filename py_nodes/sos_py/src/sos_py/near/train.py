@@ -26,12 +26,12 @@ def out_dir() -> Path:
 
 
 def render_training_set(root: Path, classes: list[str] | None, n_per_class: int, seed: int,
-                        prefix: str = "view") -> Path:
-    from .views import library_classes, render_views, sample_views
+                        prefix: str = "view", jobs: int = 1) -> Path:
+    from .views import library_classes, render_parallel, sample_views
     classes = classes or library_classes()
     views = sample_views(classes, n_per_class, np.random.default_rng(seed), prefix=prefix)
     print(f"rendering {len(views)} views of {len(classes)} objects into {root}")
-    render_views(root, views)
+    render_parallel(root, views, jobs)
     return root
 
 
@@ -55,16 +55,18 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--descriptor", choices=DESCRIPTORS, default="pfhrgb")
     ap.add_argument("--words", type=int, default=100, help="vocabulary size")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="render the views in this many local processes, one class per task (default 1)")
     args = ap.parse_args(argv)
-    if args.views < 2 or args.words < 2:
-        print("sos train near: --views and --words must be at least 2", file=sys.stderr)
+    if args.views < 2 or args.words < 2 or args.jobs < 1:
+        print("sos train near: --views and --words must be at least 2, --jobs at least 1", file=sys.stderr)
         return 2
     try:
         data = args.data
         if data is None:
             classes = args.classes.split(",") if args.classes else None
             data = render_training_set(out_dir() / "data" / f"train_{args.views}_s{args.seed}",
-                                       classes, args.views, args.seed)
+                                       classes, args.views, args.seed, jobs=args.jobs)
         elif not data.is_dir():
             print(f"sos train near: {data} is not a directory", file=sys.stderr)
             return 1

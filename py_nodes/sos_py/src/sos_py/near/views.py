@@ -62,9 +62,11 @@ def crop_frame(frame, margin: float = 0.6, min_px: int = 24):
 
 def render_views(out_dir: Path, views: list[View], log=print) -> int:
     """Render each view to ``out_dir/<class>/<name>.pcd``; returns how many were written."""
+    from sos_py.common.executor import progress
+
     _, render = _sim()
     written = 0
-    for i, v in enumerate(views):
+    for v in progress(views, desc="rendering views", unit="view"):
         path = Path(out_dir) / v.class_name / f"{v.name}.pcd"
         if path.exists():
             written += 1
@@ -75,9 +77,33 @@ def render_views(out_dir: Path, views: list[View], log=print) -> int:
             continue
         write_pcd(path, crop[0], crop[1], frame.T_world_optical)
         written += 1
-        if log and (i + 1) % 100 == 0:
-            log(f"  rendered {i + 1}/{len(views)} views")
     return written
+
+
+def render_task(out_dir: str, views: list[dict]) -> dict:
+    """Render some views (a task of common.executor: its own process and simulator)."""
+    return {"written": render_views(Path(out_dir), [View(**v) for v in views])}
+
+
+def render_parallel(out_dir: Path, views: list[View], jobs: int = 1) -> int:
+    """``render_views`` with one task per class on ``jobs`` local workers (the same files: the
+    views are drawn before they are shared out)."""
+    if jobs <= 1:
+        return render_views(out_dir, views)
+    from dataclasses import asdict
+
+    from sos_py.common.executor import Task, run_tasks
+    by_class: dict[str, list] = {}
+    for v in views:
+        by_class.setdefault(v.class_name, []).append(asdict(v))
+    tasks = [Task(c, "sos_py.near.views:render_task", {"out_dir": str(out_dir), "views": vs})
+             for c, vs in by_class.items()]
+    res = run_tasks(tasks, jobs, desc="rendering views", unit="class", describe=lambda t, r: (
+        f"  {t.key}: ERROR {r['error']}" if "error" in r else None))
+    failed = [f"{k}: {r['error']}" for k, r in res.items() if "error" in r]
+    if failed:
+        raise RuntimeError("rendering failed: " + "; ".join(failed))
+    return sum(r["written"] for r in res.values())
 
 
 def sample_views(classes: list[str], n_per_class: int, rng: np.random.Generator,

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..common.config import add_params_argument, params_from_args
 from .instances import random_instance
 from .model import PlanInputError, PlannerConfig, build_problem, load_config
 from .paths import GridPathLengths
@@ -184,11 +185,15 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--brute-cap", type=int, default=50_000,
                     help="decision nodes after which brute force gives up")
     ap.add_argument("--config", help="planner parameters (default config/plan.yaml)")
+    add_params_argument(ap)
     ap.add_argument("--dot", help="also draw the plan of a small example (000 Fig. 10: two "
                     "candidates, two viewpoints each, one viewpoint serving both) here (.dot + .png)")
     args = ap.parse_args(argv)
     try:
-        cfg = load_config(args.config)
+        over = params_from_args(args, "sos bench planner", ("planner",)).get("planner") or {}
+        if args.config and over:
+            raise PlanInputError("give --config or --params, not both")
+        cfg = PlannerConfig.from_dict({**load_config(args.config).__dict__, **over})
         cands = [int(x) for x in args.candidates.split(",") if x]
         vpcs = [int(x) for x in args.viewpoints.split(",") if x]
         hors = [int(x) for x in args.horizons.split(",") if x]

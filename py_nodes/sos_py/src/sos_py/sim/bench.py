@@ -35,7 +35,14 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--n-objects", type=int, default=20)
     ap.add_argument("--json", help="write the figures to this JSON file")
     ap.add_argument("--all-cores", action="store_true", help="do not pin to one core")
+    from sos_py.common.config import ConfigError, add_params_argument, params_from_args, section
+    add_params_argument(ap)
     args = ap.parse_args(argv)
+    try:
+        odom = section("sim", params_from_args(args, "sos bench sim", ("sim",))).get("odom", {})
+    except ConfigError as e:
+        print(f"sos bench sim: {e}", file=sys.stderr)
+        return 2
     if args.frames < 5:
         print("sos bench sim: --frames must be >= 5", file=sys.stderr)
         return 2
@@ -54,7 +61,8 @@ def main(argv: list[str]) -> int:
     except ValueError as e:
         print(f"sos bench sim: {e}", file=sys.stderr)
         return 2
-    world = World(arena, seed=args.seed)
+    from .kinematics import OdomNoise
+    world = World(arena, seed=args.seed, odom_noise=OdomNoise(**odom))
     t_init = time.perf_counter() - t0
     world.render()  # warm up (texture upload, caches)
     render_s, convert_s = [], []
