@@ -17,9 +17,17 @@ def test_render_views_keeps_usable_blobs_caches_and_renders_small_objects_closer
         return img, mask_from_dark_background(img).astype(np.uint8)
 
     monkeypatch.setattr(library, "render_blob", fake_render)
+    # the per-object tasks run here, not in fresh processes (which would not see the stub)
+    from sos_py.common import executor
+
+    def in_process(fn, args):
+        mod, _, name = fn.partition(":")
+        return getattr(__import__(mod, fromlist=[name]), name)(**args)
+
+    monkeypatch.setattr(executor, "run_isolated", in_process)
     s, meta = library.render_views(["big", "tiny"], [0.0, 90.0], library.DISTANCES_M, cache=tmp_path,
                                    log=lambda *_: None)
-    assert {x.obj for x in s} == {"big", "tiny"}
+    assert [x.obj for x in s] == ["big"] * 10 + ["tiny"] * 10  # in the order asked, tiny from closer
     assert meta["rendered_closer_m"]["objects"] == ["tiny"]
     assert sorted({x.yaw_deg for x in s}) == [90.0, 180.0]      # stored yaw = 180 - azimuth
     n_calls = len(calls)

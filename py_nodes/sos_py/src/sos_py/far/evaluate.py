@@ -38,8 +38,10 @@ BASELINE_PX = 16
 
 
 def describe_all(model_descriptor: str, images, masks):
+    from sos_py.common.executor import progress
+
     feats, ok, reasons = [], [], Counter()
-    for img, m in zip(images, masks):
+    for img, m in progress(zip(images, masks), total=len(images), desc="far eval: descriptors", unit="image"):
         try:
             feats.append(F.describe(img, m, model_descriptor))
             ok.append(True)
@@ -259,7 +261,7 @@ def folder_data(train_dir, test_dir, step, objects):
                          "test": str(Path(test_dir).resolve())}
 
 
-def library_data(step: float, test_distances, log=print):
+def library_data(step: float, test_distances, log=print, jobs: int = 1):
     """Train: T = 360/step orientations x 5 distances (5-8 m); test: orientations half a step
     off, at ``test_distances`` (the far part of the arena), with the renderer's sensor noise."""
     from sos_py.common.config import workspace_root
@@ -268,9 +270,9 @@ def library_data(step: float, test_distances, log=print):
     cache = workspace_root() / "out" / "far"
     n = int(round(360.0 / step))
     train, meta = library.render_views(names, [360.0 * t / n for t in range(n)], library.DISTANCES_M,
-                                       cache=cache, log=log)
+                                       cache=cache, log=log, jobs=jobs)
     test_s, _ = library.render_views(names, [360.0 * (t + 0.5) / n for t in range(n)], test_distances,
-                                     cache=cache, log=log, near_fallback=False)
+                                     cache=cache, log=log, near_fallback=False, jobs=jobs)
     test = [(s.obj, s.yaw_deg, s.rgb, s.mask) for s in test_s]
     asym = [nm for nm in names if library.symmetry(nm) == "none"]
     return train, test, dict(meta, test_distances_m=list(test_distances)), asym
@@ -293,6 +295,7 @@ def _parser():
     p.add_argument("--descriptor", default=F.DEFAULT_DESCRIPTOR, choices=sorted(F.DESCRIPTORS))
     p.add_argument("--no-paper", action="store_true", help="skip the papers' variant")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--jobs", type=int, default=1, help="--library: objects rendered in parallel local processes")
     return p
 
 
@@ -307,7 +310,8 @@ def main(argv: list[str]) -> int:
         if args.library:
             from .train import LIBRARY_CONFIG
             train, test, prov, asym = library_data(args.train_step,
-                                                   [float(d) for d in args.test_distances.split(",")])
+                                                   [float(d) for d in args.test_distances.split(",")],
+                                                   jobs=args.jobs)
             for k, v in LIBRARY_CONFIG.items():
                 setattr(cfg, k, v)
         else:

@@ -26,7 +26,7 @@ from .train import Sample
 DISTANCES_M = (5.0, 5.75, 6.5, 7.25, 8.0)
 NEAR_DISTANCES_M = (2.5, 3.0, 3.5, 4.0, 4.5)
 MARGIN_PX = 2
-CACHE_VERSION = 1
+CACHE_VERSION = 2          # 2: each object rendered in its own process
 
 
 def _sim():
@@ -66,40 +66,59 @@ def stored_yaw(azimuth_deg: float) -> float:
 
 
 def render_views(names, azimuths_deg, distances_m, cache: Path | None = None, log=print,
-                 near_fallback: bool = True) -> tuple[list[Sample], dict]:
-    """Samples for every (object, azimuth, distance); cached by the request's hash."""
+                 near_fallback: bool = True, jobs: int = 1) -> tuple[list[Sample], dict]:
+    """Samples for every (object, azimuth, distance); cached by the request's hash. Each object
+    is rendered in its own process (common.executor, ``jobs`` local workers), so its views (the
+    Kinect noise included) do not depend on which objects came before it."""
+    import tempfile
+
+    from sos_py.common.executor import Task, run_tasks
+
     names, az, dist = list(names), [float(a) for a in azimuths_deg], [float(d) for d in distances_m]
     key = hashlib.sha1(json.dumps([CACHE_VERSION, names, az, dist, near_fallback]).encode()).hexdigest()[:12]
     path = Path(cache) / f"library_views_{key}.npz" if cache else None
     if path and path.is_file():
         return _load_cache(path)
-    from sos_py.common.executor import progress
-
-    samples, rendered, closer = [], 0, []
-    for n in progress(names, desc="far library: rendering", unit="object"):
-        got = []
-        for a in az:
-            for d in dist:
-                b = render_blob(n, d, a)
-                rendered += 1
-                if b is not None and int(b[1].sum()) >= F.MIN_MASK_PX:
-                    got.append(Sample(n, stored_yaw(a), b[0], b[1]))
-        if near_fallback and len(got) < len(az):
-            closer.append(n)
-            for a in az:
-                for d in NEAR_DISTANCES_M:
-                    b = render_blob(n, d, a)
-                    rendered += 1
-                    if b is not None and int(b[1].sum()) >= F.MIN_MASK_PX:
-                        got.append(Sample(n, stored_yaw(a), b[0], b[1]))
-        samples.extend(got)
-        log(f"far library: {n}: {len(got)} usable views")
+    with tempfile.TemporaryDirectory(prefix="sos_far_views_") as d:
+        tasks = [Task(n, "sos_py.far.library:render_object",
+                      {"name": n, "azimuths_deg": az, "distances_m": dist, "near_fallback": near_fallback,
+                       "out": str(Path(d) / f"{i}.npz")}) for i, n in enumerate(names)]
+        res = run_tasks(tasks, jobs, desc="far library: rendering", unit="object", describe=lambda t, r: (
+            f"far library: {t.key}: ERROR {r['error']}" if "error" in r else
+            f"far library: {t.key}: {r['usable']} usable views"))
+        failed = [f"{k}: {r['error']}" for k, r in res.items() if "error" in r]
+        if failed:
+            raise RuntimeError("rendering the far library failed: " + "; ".join(failed))
+        samples = [smp for t in tasks for smp in _load_cache(Path(t.args["out"]))[0]]
     meta = {"source": "sos_py.sim.world.render_object_view (640x480 Kinect, mast height and tilt)",
-            "objects": names, "azimuths_deg": az, "distances_m": dist, "rendered": rendered,
-            "rendered_closer_m": {"objects": closer, "distances_m": list(NEAR_DISTANCES_M)}}
+            "objects": names, "azimuths_deg": az, "distances_m": dist,
+            "rendered": sum(r["rendered"] for r in res.values()),
+            "rendered_closer_m": {"objects": [n for n in names if res[n]["closer"]],
+                                  "distances_m": list(NEAR_DISTANCES_M)}}
     if path:
         _save_cache(path, samples, meta)
     return samples, meta
+
+
+def render_object(name: str, azimuths_deg, distances_m, near_fallback: bool, out: str) -> dict:
+    """One object's views into the npz ``out`` (a task of common.executor: its own process)."""
+    got, rendered = [], 0
+    for a in azimuths_deg:
+        for d in distances_m:
+            b = render_blob(name, d, a)
+            rendered += 1
+            if b is not None and int(b[1].sum()) >= F.MIN_MASK_PX:
+                got.append(Sample(name, stored_yaw(a), b[0], b[1]))
+    closer = near_fallback and len(got) < len(azimuths_deg)
+    if closer:
+        for a in azimuths_deg:
+            for d in NEAR_DISTANCES_M:
+                b = render_blob(name, d, a)
+                rendered += 1
+                if b is not None and int(b[1].sum()) >= F.MIN_MASK_PX:
+                    got.append(Sample(name, stored_yaw(a), b[0], b[1]))
+    _save_cache(Path(out), got, {"object": name})
+    return {"usable": len(got), "rendered": rendered, "closer": bool(closer)}
 
 
 def _save_cache(path: Path, samples, meta):

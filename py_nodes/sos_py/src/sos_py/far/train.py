@@ -305,6 +305,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--n-aug", type=int, default=None, help="far views synthesized per image")
     p.add_argument("--orientations", type=int, default=18, help="--library: T orientations")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--jobs", type=int, default=1, help="--library: objects rendered in parallel local processes")
     return p
 
 
@@ -323,13 +324,14 @@ def config_from_args(args) -> TrainConfig:
     return cfg
 
 
-def library_samples(orientations: int, log=print) -> tuple[list[Sample], dict]:
-    """The simulator's object library at T orientations and 5 distances (5-8 m), cached."""
+def library_samples(orientations: int, log=print, jobs: int = 1) -> tuple[list[Sample], dict]:
+    """The simulator's object library at T orientations and 5 distances (5-8 m), cached;
+    rendered one object per task on ``jobs`` local workers."""
     from sos_py.common.config import workspace_root
     from . import library
     az = [360.0 * t / orientations for t in range(orientations)]
     return library.render_views(library.object_names(), az, library.DISTANCES_M,
-                                cache=workspace_root() / "out" / "far", log=log)
+                                cache=workspace_root() / "out" / "far", log=log, jobs=jobs)
 
 
 # renders are far views already: jitter only; fewer views per object than COIL, so more
@@ -342,7 +344,7 @@ def main(argv: list[str]) -> int:
     cfg = config_from_args(args)
     try:
         if args.library:
-            samples, prov = library_samples(args.orientations)
+            samples, prov = library_samples(args.orientations, jobs=args.jobs)
             for k_, v_ in LIBRARY_CONFIG.items():
                 setattr(cfg, k_, v_ if args.n_aug is None or k_ != "n_aug" else args.n_aug)
         else:

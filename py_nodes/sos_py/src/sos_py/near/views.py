@@ -86,10 +86,9 @@ def render_task(out_dir: str, views: list[dict]) -> dict:
 
 
 def render_parallel(out_dir: Path, views: list[View], jobs: int = 1) -> int:
-    """``render_views`` with one task per class on ``jobs`` local workers (the same files: the
-    views are drawn before they are shared out)."""
-    if jobs <= 1:
-        return render_views(out_dir, views)
+    """``render_views`` with one task per class (its own process) on ``jobs`` local workers: a
+    class's views, the Kinect noise included, do not depend on the classes before it or on
+    ``jobs`` (the views are drawn here, before they are shared out)."""
     from dataclasses import asdict
 
     from sos_py.common.executor import Task, run_tasks
