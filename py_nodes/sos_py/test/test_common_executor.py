@@ -96,3 +96,47 @@ def test_params_override_only_what_they_name(tmp_path):
     assert fl["tracks"]["max_corners"] == 300 and fl["tracks"]["min_tracks"] == 15
     assert notes == [f"note: {f}: section 'planner' is not read by this command"]
     assert section("mission")["budget_m"] == 60.0
+
+
+def _free_port() -> int:
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_an_external_scheduler_runs_the_same_tasks(taskmod):
+    """`dask scheduler` + `dask worker` (here on the loopback address), as the README starts them."""
+    import subprocess
+    import sys
+    import time
+
+    addr = f"tcp://127.0.0.1:{_free_port()}"
+    port = addr.rsplit(":", 1)[1]
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", port, "--dashboard-address", "127.0.0.1:0"], **quiet)]
+    try:
+        time.sleep(2.0)
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", addr, "--nworkers", "2",
+                                       "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"], **quiet))
+        with Executor(scheduler=addr) as ex:
+            for _ in range(60):
+                if ex.n_workers() == 2:
+                    break
+                time.sleep(0.5)
+            assert ex.n_workers() == 2 and addr in ex.where
+            got = {t.key: r for t, r in ex.as_completed([Task(f"t{i}", f"{taskmod}:count", {"x": i})
+                                                         for i in range(3)])}
+        assert {k: (r["x"], r["calls"]) for k, r in got.items()} == {"t0": (0, 1), "t1": (1, 1), "t2": (2, 1)}
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+            p.wait(timeout=30)
+
+
+def test_an_unreachable_scheduler_is_a_clear_error():
+    from sos_py.common.executor import ExecutorError
+    with pytest.raises(ExecutorError, match="cannot reach the Dask cluster at tcp://127.0.0.1"):
+        with Executor(scheduler=f"tcp://127.0.0.1:{_free_port()}", connect_timeout_s=2):
+            pass

@@ -156,8 +156,9 @@ def say(bar, line: str) -> None:
 class Executor:
     """Runs Tasks one fresh process each; see the module docstring for where."""
 
-    def __init__(self, jobs: int = 1, scheduler: str | None = None):
+    def __init__(self, jobs: int = 1, scheduler: str | None = None, connect_timeout_s: float = 20.0):
         self.jobs, self.scheduler = max(1, int(jobs)), scheduler
+        self.connect_timeout_s = connect_timeout_s
         self.client = self.cluster = None
         self.startup_s = 0.0
 
@@ -176,7 +177,7 @@ class Executor:
         from distributed import Client, LocalCluster
         try:
             if self.scheduler:
-                self.client = Client(self.scheduler, timeout="20s")
+                self.client = Client(self.scheduler, timeout=f"{self.connect_timeout_s}s")
             else:
                 self.cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1, processes=True,
                                             dashboard_address=None, silence_logs=logging.ERROR)
