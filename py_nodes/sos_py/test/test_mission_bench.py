@@ -12,7 +12,8 @@ from sos_py.mission import bench, demo
 # two cheap trials: greedy (no decision graph, whose anytime search reads the wall clock) and
 # a 2 m budget, ~10 s each on an idle machine
 ARGS = ["--seeds", "1", "--trials", "2", "--strategies", "greedy", "--budget-m", "2"]
-VARIES = {"wall_s", "task_s", "wall_s_mean", "wall_s_total", "task_s_sum", "speedup", "jobs", "workers"}
+VARIES = {"wall_s", "task_s", "wall_s_mean", "wall_s_total", "task_s_sum", "concurrency", "speedup_over",
+          "jobs", "workers"}
 
 
 def _comparable(x):
@@ -26,8 +27,9 @@ def _comparable(x):
 def test_two_workers_merge_to_what_one_process_gives(tmp_path):
     one, two = tmp_path / "one.json", tmp_path / "two.json"
     assert bench.main(ARGS + ["--jobs", "1", "--json", str(one)]) == 0
-    assert bench.main(ARGS + ["--jobs", "2", "--json", str(two)]) == 0
+    assert bench.main(ARGS + ["--jobs", "2", "--json", str(two), "--compare", str(one)]) == 0
     a, b = json.loads(one.read_text()), json.loads(two.read_text())
+    assert b["speedup_over"]["speedup"] == round(a["wall_s_total"] / b["wall_s_total"], 2)
     assert b["workers"] == 2 and a["workers"] == 1 and not b["partial"]
     assert [(t["seed"], t["trial"]) for t in b["trials"]] == [(1, 0), (1, 1)]
     assert all("error" not in t for t in a["trials"])

@@ -121,6 +121,8 @@ def _parser() -> argparse.ArgumentParser:
                    "rewritten as each trial arrives")
     p.add_argument("--resume", default=None, metavar="OUT",
                    help="skip the trials already in OUT (errored ones run again); OUT is also --json")
+    p.add_argument("--compare", default=None, metavar="OTHER",
+                   help="print the speed-up over OTHER, an earlier run of the same missions (e.g. --jobs 1)")
     p.add_argument("--merge", nargs="*", default=None,
                    help="no missions: summarize the trials of these earlier --json files into --json")
     return p
@@ -190,6 +192,21 @@ def _resumed(path: Path, settings: dict) -> list[dict]:
         raise ValueError(f"--resume {path}: its trials were run with other settings: "
                          + ", ".join(f"{k} {theirs.get(k)!r} (now {settings[k]!r})" for k in differ))
     return [t for t in old.get("trials", []) if "error" not in t]
+
+
+def _compare(other: str, out: dict) -> str:
+    """'; speed-up ...' over an earlier run of the same missions (stored in ``out``), or why not."""
+    try:
+        o = json.loads(Path(other).read_text())
+    except (OSError, ValueError) as e:
+        return f"; no speed-up: cannot read {other} ({e})"
+    key = [(t["strategy"], t["seed"], t["trial"]) for t in out["trials"]]
+    if [(t["strategy"], t["seed"], t["trial"]) for t in o.get("trials", [])] != key or not o.get("wall_s_total"):
+        return f"; no speed-up: {other} holds other missions"
+    out["speedup_over"] = {"file": other, "wall_s_total": o["wall_s_total"], "workers": o.get("workers"),
+                           "speedup": round(o["wall_s_total"] / out["wall_s_total"], 2)}
+    return (f"; speed-up over {other} ({o.get('workers')} worker(s), {o['wall_s_total']:.0f} s): "
+            f"{out['speedup_over']['speedup']:.2f}x")
 
 
 def _line(r: dict) -> str:
@@ -265,15 +282,17 @@ def main(argv: list[str]) -> int:
     out |= {"wall_s_total": round(time.time() - t0, 1), "jobs": a.jobs, "scheduler": a.scheduler,
             "workers": workers, "task_s_sum": round(sum(t["task_s"] for t in ran), 1)}
     if ran and out["wall_s_total"] > 0:
-        out["speedup"] = round(out["task_s_sum"] / out["wall_s_total"], 2)
+        # missions running at once on average; the speed-up needs a run of the same missions
+        out["concurrency"] = round(out["task_s_sum"] / out["wall_s_total"], 2)
+    note = _compare(a.compare, out) if a.compare else ""
     _write(path, out)
     md = table(out["summary"])
     path.with_suffix(".md").write_text(md + "\n")
     print(md)
     print(f"bench mission: wrote {path} and {path.with_suffix('.md')}: {len(ran)} missions in "
           f"{out['wall_s_total']:.0f} s on {workers} worker(s)" + (
-              f"; {out['task_s_sum']:.0f} s of missions one after another would take: speed-up "
-              f"{out['speedup']:.2f}x" if "speedup" in out else ""))
+              f", {out['concurrency']:.2f} running at once on average (their processes' wall times add up "
+              f"to {out['task_s_sum']:.0f} s)" if "concurrency" in out else "") + note)
     errors = [t for t in out["trials"] if "error" in t]
     if errors:
         print(f"bench mission: {len(errors)} of {len(out['trials'])} trials failed (see above)", file=sys.stderr)
