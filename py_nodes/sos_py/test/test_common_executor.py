@@ -140,3 +140,34 @@ def test_an_unreachable_scheduler_is_a_clear_error():
     with pytest.raises(ExecutorError, match="cannot reach the Dask cluster at tcp://127.0.0.1"):
         with Executor(scheduler=f"tcp://127.0.0.1:{_free_port()}", connect_timeout_s=2):
             pass
+
+
+def test_a_task_process_ends_with_the_worker_that_started_it(tmp_path, taskmod):
+    """A stopped cluster (or a killed bench) must leave no mission running."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "sos_task_sleeper.py").write_text(
+        "import os, time\n\ndef sleep(pidfile):\n    open(pidfile, 'w').write(str(os.getpid()))\n"
+        "    time.sleep(60)\n    return {}\n")
+    pidfile = tmp_path / "child.pid"
+    code = ("from sos_py.common.executor import run_isolated; "
+            f"run_isolated('sos_task_sleeper:sleep', {{'pidfile': {str(pidfile)!r}}})")
+    parent = subprocess.Popen([sys.executable, "-c", code])
+    for _ in range(100):
+        if pidfile.exists() and pidfile.read_text():
+            break
+        time.sleep(0.1)
+    child = int(pidfile.read_text())
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    for _ in range(50):
+        try:
+            os.kill(child, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    os.kill(child, signal.SIGKILL)
+    raise AssertionError("the task process outlived its parent")

@@ -100,13 +100,24 @@ def run_isolated(fn: str, args: dict) -> dict:
     return res
 
 
+def _die_with_parent() -> None:
+    """In the task process (Linux): SIGTERM when the worker that started it dies, so a stopped
+    cluster leaves no mission running."""
+    try:
+        import ctypes
+        import signal
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGTERM))   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 def _run_child(fn: str, args: dict) -> dict:
     with tempfile.TemporaryDirectory(prefix="sos_task_") as d:
         inp, out = Path(d) / "in.json", Path(d) / "out.json"
         inp.write_text(json.dumps({"fn": fn, "args": args}))
         proc = subprocess.run([_python(), "-m", "sos_py.common.executor", str(inp), str(out)],
                               stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              text=True, env=_child_env())
+                              text=True, env=_child_env(), preexec_fn=_die_with_parent)
         if out.is_file():
             try:
                 return json.loads(out.read_text())
