@@ -69,3 +69,13 @@ def test_trial_seeds_are_distinct_and_the_bench_refuses_negative_seeds(tmp_path,
     assert demo.trial_seed(0, 999) < demo.trial_seed(1, 0) == 1000
     assert bench.main(["--seeds", "-1", "--json", str(tmp_path / "x.json")]) == 2
     assert "seeds >= 0" in capsys.readouterr().err
+
+
+def test_a_failed_trial_makes_the_bench_exit_1(tmp_path, capsys):
+    import argparse
+    trials = [{"strategy": "greedy", "seed": 1, "trial": 0, "error": "PortError: the tool died"}]
+    out = {"trials": trials, "summary": bench.summarize(trials, ["greedy"]), "wall_s_total": 3.0,
+           "workers": 1, "task_s_sum": 3.0}
+    assert bench._finish(argparse.Namespace(compare=None), tmp_path / "o.json", out, 1) == 1
+    assert "1 of 1 trials failed" in capsys.readouterr().err
+    assert json.loads((tmp_path / "o.json").read_text())["summary"]["greedy"] == {"trials": 0, "errors": 1}

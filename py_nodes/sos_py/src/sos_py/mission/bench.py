@@ -257,31 +257,38 @@ def main(argv: list[str]) -> int:
                 "perception": a.perception, "settings": settings, "partial": partial,
                 "summary": summarize(ts, strategies), "paper": PAPER, "trials": ts}
 
-    def on_result(task, r):
-        if "error" in r:
-            r = {"strategy": task.args["strategy"], "seed": task.args["seed"], "trial": task.args["trial"],
-                 "error": r["error"]}
-        trials.append(r)
-        _write(path, result(trials, partial=True))
-
     try:
-        with Executor(a.jobs, a.scheduler) as ex, progress(total=len(tasks), desc="missions",
-                                                           unit="mission") as bar:
-            print(f"bench mission: running on {ex.where}" + (f" (started in {ex.startup_s:.1f} s)"
-                                                             if ex.startup_s else ""), flush=True)
-            for task, r in ex.as_completed(tasks):
-                on_result(task, r)
-                say(bar, _line(trials[-1]))
-                bar.update(1)
-            workers = ex.n_workers()
+        ran, workers = _run(a, tasks, trials, lambda: _write(path, result(trials, partial=True)))
     except ExecutorError as e:
         print(f"sos bench mission: {e}", file=sys.stderr)
         return 2
     out = result(trials, partial=False)
-    ran = [t for t in trials if "task_s" in t]
     out |= {"wall_s_total": round(time.time() - t0, 1), "jobs": a.jobs, "scheduler": a.scheduler,
-            "workers": workers, "task_s_sum": round(sum(t["task_s"] for t in ran), 1)}
-    if ran and out["wall_s_total"] > 0:
+            "workers": workers, "task_s_sum": round(sum(t.get("task_s", 0.0) for t in ran), 1)}
+    return _finish(a, path, out, len(ran))
+
+
+def _run(a, tasks: list, trials: list, save) -> tuple[list, int]:
+    """Run the tasks, appending each trial to ``trials`` and saving as it arrives; (the trials
+    run now, the number of workers)."""
+    ran = []
+    with Executor(a.jobs, a.scheduler) as ex, progress(total=len(tasks), desc="missions", unit="mission") as bar:
+        print(f"bench mission: running on {ex.where}" + (f" (started in {ex.startup_s:.1f} s)"
+                                                         if ex.startup_s else ""), flush=True)
+        for task, r in ex.as_completed(tasks):
+            if "error" in r:
+                r = {k: task.args[k] for k in ("strategy", "seed", "trial")} | {"error": r["error"]}
+            trials.append(r)
+            ran.append(r)
+            save()
+            say(bar, _line(r))
+            bar.update(1)
+        return ran, ex.n_workers()
+
+
+def _finish(a, path: Path, out: dict, n_ran: int) -> int:
+    """Write the final JSON and table, print the figures; the exit status."""
+    if n_ran and out["wall_s_total"] > 0:
         # missions running at once on average; the speed-up needs a run of the same missions
         out["concurrency"] = round(out["task_s_sum"] / out["wall_s_total"], 2)
     note = _compare(a.compare, out) if a.compare else ""
@@ -289,8 +296,8 @@ def main(argv: list[str]) -> int:
     md = table(out["summary"])
     path.with_suffix(".md").write_text(md + "\n")
     print(md)
-    print(f"bench mission: wrote {path} and {path.with_suffix('.md')}: {len(ran)} missions in "
-          f"{out['wall_s_total']:.0f} s on {workers} worker(s)" + (
+    print(f"bench mission: wrote {path} and {path.with_suffix('.md')}: {n_ran} missions in "
+          f"{out['wall_s_total']:.0f} s on {out['workers']} worker(s)" + (
               f", {out['concurrency']:.2f} running at once on average (their processes' wall times add up "
               f"to {out['task_s_sum']:.0f} s)" if "concurrency" in out else "") + note)
     errors = [t for t in out["trials"] if "error" in t]
