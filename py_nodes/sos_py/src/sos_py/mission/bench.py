@@ -45,15 +45,16 @@ def parse_list(text: str, kind=int) -> list:
 KEEP = ("strategy", "seed", "trial", "status", "recovered_all", "n_correct", "false_claims",
         "object_accuracy", "path_length_m", "sim_s", "wall_s", "recognitions", "viewpoints_visited")
 # what makes two runs' trials comparable: a --resume must not mix trials run with other settings
-SETTINGS = ("queries", "perception", "budget_m", "far_model", "params")
+SETTINGS = ("queries", "perception", "camera", "budget_m", "far_model", "params")
 
 
 def trial_task(seed: int, trial: int, strategy: str, queries, budget_m, far_model, perception: str,
-               overrides: dict | None) -> dict:
+               overrides: dict | None, camera: str | None = None) -> dict:
     """One mission, in its own process (common.executor): the figures the bench keeps."""
     from .demo import run_trial
     rep = run_trial(seed, queries, strategy, None, trial, budget_m, None, far_model, bag=False,
-                    picture=False, log=lambda s: None, perception=perception, overrides=overrides)
+                    picture=False, log=lambda s: None, perception=perception, camera=camera,
+                    overrides=overrides)
     return {k: rep[k] for k in KEEP} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y")}
                                                    for f in rep["found"]],
                                          "missed": rep.get("missed", []),
@@ -115,6 +116,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--perception", default="camera", choices=PERCEPTIONS,
                    help="evaluation only: far perception from ground truth (true_blobs: every object "
                         "in view is a blob; true_ids: and its EP is its identity)")
+    from sos_py.sim.camera_model import add_camera_argument
+    add_camera_argument(p)
     add_arguments(p, jobs=2)
     add_params_argument(p)
     p.add_argument("--json", default=None, help="output JSON (a .md table is written beside it); "
@@ -173,7 +176,9 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     if unknown:
         raise ValueError(f"unknown quer{'y' if len(unknown) == 1 else 'ies'} {', '.join(unknown)}; "
                          f"the far model {path} knows {', '.join(model.objects)}")
-    settings = {"queries": queries, "perception": a.perception, "budget_m": a.budget_m,
+    from sos_py.sim.camera_model import KinectRealism, camera_choice
+    camera = "realistic" if KinectRealism.from_yaml(camera_choice(a.camera)).enabled else "ideal"
+    settings = {"queries": queries, "perception": a.perception, "camera": camera, "budget_m": a.budget_m,
                 "far_model": a.far_model, "params": overrides}
     return settings, seeds, strategies, queries, overrides
 
@@ -243,7 +248,8 @@ def main(argv: list[str]) -> int:
                                                            for t in range(a.trials))}
     tasks = [Task(f"{st}-s{s}-t{t}", "sos_py.mission.bench:trial_task",
                   {"seed": s, "trial": t, "strategy": st, "queries": queries, "budget_m": a.budget_m,
-                   "far_model": a.far_model, "perception": a.perception, "overrides": overrides})
+                   "far_model": a.far_model, "perception": a.perception, "overrides": overrides,
+                   "camera": a.camera})
              for (st, s, t) in order if (st, s, t) not in have]
     trials = [t for t in done if (t["strategy"], t["seed"], t["trial"]) in order]
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -254,7 +260,7 @@ def main(argv: list[str]) -> int:
     def result(out_trials, partial):
         ts = sorted(out_trials, key=lambda r: order[(r["strategy"], r["seed"], r["trial"])])
         return {"seeds": seeds, "trials_per_seed": a.trials, "strategies": strategies, "queries": queries,
-                "perception": a.perception, "settings": settings, "partial": partial,
+                "perception": a.perception, "camera": settings["camera"], "settings": settings, "partial": partial,
                 "summary": summarize(ts, strategies), "paper": PAPER, "trials": ts}
 
     try:

@@ -35,7 +35,11 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--n-objects", type=int, default=20)
     ap.add_argument("--json", help="write the figures to this JSON file")
     ap.add_argument("--all-cores", action="store_true", help="do not pin to one core")
+    ap.add_argument("--still", action="store_true", help="the robot stands still (no motion blur)")
     from sos_py.common.config import ConfigError, add_params_argument, params_from_args, section
+
+    from .camera_model import KinectRealism, add_camera_argument, camera_choice
+    add_camera_argument(ap)
     add_params_argument(ap)
     args = ap.parse_args(argv)
     try:
@@ -62,16 +66,17 @@ def main(argv: list[str]) -> int:
         print(f"sos bench sim: {e}", file=sys.stderr)
         return 2
     from .kinematics import OdomNoise
-    world = World(arena, seed=args.seed, odom_noise=OdomNoise(**odom))
+    world = World(arena, seed=args.seed, odom_noise=OdomNoise(**odom),
+                  sensor=KinectRealism.from_yaml(camera_choice(args.camera)))
     t_init = time.perf_counter() - t0
     world.render()  # warm up (texture upload, caches)
-    render_s, convert_s = [], []
+    render_s, convert_s, sensor_ms = [], [], []
     n_bytes = 0
     t_loop = time.perf_counter()
     cpu0 = time.process_time()
     for k in range(args.frames):
         # drive a slow curve so the views change like a search does
-        world.step(0.3, 0.4 * math.sin(k / 10.0), 0.1)
+        world.step(0.0 if args.still else 0.3, 0.0 if args.still else 0.4 * math.sin(k / 10.0), 0.1)
         ta = time.perf_counter()
         f = world.render()
         tb = time.perf_counter()
@@ -81,6 +86,7 @@ def main(argv: list[str]) -> int:
         tc = time.perf_counter()
         render_s.append(tb - ta)
         convert_s.append(tc - tb)
+        sensor_ms.append(world.sensor_ms)
     wall = time.perf_counter() - t_loop
     cpu = time.process_time() - cpu0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -98,6 +104,12 @@ def main(argv: list[str]) -> int:
         "cpu_ms_per_frame": 1000 * cpu / args.frames,
         "render_ms_mean": 1000 * float(np.mean(render_s)),
         "render_ms_p95": 1000 * float(np.percentile(render_s, 95)),
+        "camera": "realistic" if world.sensor.enabled else "ideal",
+        # CPU thread time of the realistic camera's step alone (0 for the ideal camera)
+        "kinect_model_ms_mean": float(np.mean(sensor_ms)),
+        "kinect_model_ms_p95": float(np.percentile(sensor_ms, 95)),
+        "kinect_model_ms_min": float(np.min(sensor_ms)),
+        "still": bool(args.still),
         "convert_ms_mean": 1000 * float(np.mean(convert_s)),
         "bytes_per_frame": n_bytes,
         "world_init_s": t_init,
@@ -113,6 +125,9 @@ def main(argv: list[str]) -> int:
           f"{'one core' if res['one_core'] else 'all cores'}; target 10)")
     print(f"  {res['fps_cpu_time']:.1f} frames per CPU second ({res['cpu_ms_per_frame']:.0f} ms "
           f"CPU/frame: the rate on an unshared core)")
+    print(f"  camera {res['camera']}: its model {res['kinect_model_ms_mean']:.1f} ms CPU/frame "
+          f"(p95 {res['kinect_model_ms_p95']:.1f}, min {res['kinect_model_ms_min']:.1f}) of the render"
+          f"{' (standing still)' if args.still else ''}")
     print(f"  render {res['render_ms_mean']:.1f} ms (p95 {res['render_ms_p95']:.1f}), "
           f"message buffers {res['convert_ms_mean']:.1f} ms, "
           f"{n_bytes / 1e6:.1f} MB/frame")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import dataclass
 
 import cv2
@@ -23,6 +24,7 @@ from .arena import Arena, Furniture, PlacedObject
 from .kinematics import BaseModel, OdomNoise
 from .meshes import Part
 from .objects import get_class
+from .camera_model import CameraMotion, KinectRealism, frame_key
 from .sensor import KinectModel
 
 log = logging.getLogger("sos_py.sim")
@@ -46,6 +48,7 @@ class Frame:
     T_world_optical: np.ndarray
     T_world_base: np.ndarray
     stamp: float               # s, simulation time
+    distortion: tuple = (0.0,) * 5  # plumb_bob D of rgb/depth/seg (camera_info.D); K is camera's
 
     def cloud(self) -> np.ndarray:
         """Organized XYZ (HxWx3 float32, optical frame) of the reported depth."""
@@ -135,15 +138,27 @@ class World:
 
     def __init__(self, arena: Arena, camera: PinholeCamera | None = None,
                  base: BaseModel | None = None, kinect_model: KinectModel | None = None,
-                 odom_noise: OdomNoise | None = None, seed: int = 0, rgb_noise: float = 2.0):
+                 odom_noise: OdomNoise | None = None, seed: int = 0, rgb_noise: float = 2.0,
+                 sensor: KinectRealism | None = None):
         arena.validate()
-        self.rgb_noise = float(rgb_noise)  # sigma of the colour camera's pixel noise, 0-255 units
+        self.rgb_noise = float(rgb_noise)  # ideal camera: sigma of its pixel noise, 0-255 units
+        # the realistic Kinect (kinect.yaml realism) or, when not enabled, the ideal camera
+        self.sensor = sensor if sensor is not None else KinectRealism.from_yaml()
+        self.seed = int(seed)
+        self._kinect_cams: dict = {}
+        self.sensor_ms = 0.0     # CPU ms the realistic camera (and highlights) took on the last frame
+        self._lighting = None
+        if self.sensor.enabled:   # rooms lit like rooms go with the realistic camera
+            from . import lighting
+            self._lighting = lighting.RoomLighting.from_yaml()
+            self._lamps = lighting.lamps(arena.bounds, arena.wall_height, self._lighting,
+                                         textures.stable_seed("lamps", arena.seed))
         self.arena = arena
         self.camera = camera or kinect()
         self.base = base or BaseModel.from_yaml()
         self.kinect = kinect_model or KinectModel.from_yaml()
         self.odom_noise = odom_noise if odom_noise is not None else OdomNoise()
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(seed)     # odometry noise; sensor noise is per frame time
         self.time = 0.0
         self._pb = connect_direct()
         self._vis_cache: dict[str, tuple[int, int]] = {}
@@ -245,7 +260,8 @@ class World:
         a = self.arena
         x0, y0, x1, y1 = a.bounds
         W, H = a.room
-        tile, metres = textures.floor_tile(a.floor_type, textures.stable_seed("floor", a.seed))
+        tile, metres = textures.floor_tile(a.floor_type, textures.stable_seed("floor", a.seed),
+                                           room_like=self._lighting is not None)
         floor = TexturedPlane(np.array([x0, y0, 0.0]), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]),
                               W, H, tile, metres / tile.shape[1], SEG_FLOOR,
                               shade=AMBIENT + DIFFUSE * LIGHT_DIR[2],
@@ -271,7 +287,10 @@ class World:
         return PlaneRenderer(planes)
 
     def _floor_lightmap(self, m_per_px: float = 0.02) -> np.ndarray:
-        """Soft contact shadows under objects and furniture and a gentle light gradient."""
+        """Soft contact shadows under objects and furniture and a gentle light gradient; with
+        the realistic camera, the lamps' pools of light and soft shadows (lighting.py)."""
+        if self._lighting is not None:
+            return self._lamp_lightmap(m_per_px)
         a = self.arena
         x0, y0, _, _ = a.bounds
         W, H = a.room
@@ -296,6 +315,23 @@ class World:
         occl_o = cv2.GaussianBlur(occl, (0, 0), 1.0)
         lm *= (1.0 - np.maximum(occl_f, occl_o))
         return lm
+
+    def _lamp_lightmap(self, m_per_px: float) -> np.ndarray:
+        from . import lighting
+        casters = [(f.x, f.y, f.yaw, f.size[0], f.size[1], f.size[2], 0.35 if f.kind == "table" else 0.8)
+                   for f in self.arena.furniture]
+        for o in self._objects.values():
+            sx, sy, sz = get_class(o.class_name).size
+            casters.append((o.x, o.y, o.yaw, sx + 0.01, sy + 0.01, sz, 0.8))
+        return lighting.floor_light(self.arena.bounds, self._lamps, casters, self._lighting, m_per_px)
+
+    def _highlights(self, rgb: np.ndarray, seg: np.ndarray, cam: PinholeCamera, T: np.ndarray) -> None:
+        """Add the lamps' highlights to the floor's pixels of ``rgb`` in place (glossy floors)."""
+        from . import lighting
+        strength, shininess = self._lighting.gloss.get(self.arena.floor_type, (0.0, 1.0))
+        hl = lighting.floor_highlights(cam, T, self._lamps, strength, shininess)
+        if hl is not None:
+            cv2.add(rgb, hl, dst=rgb, mask=(seg == SEG_FLOOR).view(np.uint8))
 
     # ---- robot ---------------------------------------------------------------------------
     def set_robot_pose(self, x: float, y: float, yaw: float, reset_odom: bool = True) -> None:
@@ -350,10 +386,43 @@ class World:
 
     # ---- rendering -----------------------------------------------------------------------
     def render(self, T_world_optical: np.ndarray | None = None,
-               camera: PinholeCamera | None = None, noise: bool = True) -> Frame:
-        """Render the Kinect at the robot's camera (or at ``T_world_optical``)."""
+               camera: PinholeCamera | None = None, noise: bool = True,
+               motion: CameraMotion | None = None) -> Frame:
+        """Render the Kinect at the robot's camera (or at ``T_world_optical``).
+
+        With ``self.sensor.enabled`` (kinect.yaml realism) the frame goes through the realistic
+        Kinect (kinect_camera.py), moving with ``motion`` (default: the base's last executed
+        velocity at the robot's camera, none at a given pose); otherwise, and with
+        ``noise=False``, the ideal camera. ``noise=False`` gives the noiseless pinhole frame.
+        """
         cam = camera or self.camera
         T = self.T_world_optical() if T_world_optical is None else np.asarray(T_world_optical)
+        rgb, z, seg = self._render_pinhole(cam, T)
+        t0 = time.thread_time()
+        if self._lighting is not None:
+            self._highlights(rgb, seg, cam, T)
+        if noise and self.sensor.enabled:
+            if motion is None:
+                motion = (CameraMotion.of_base(*self._vel, self.T_base_optical)
+                          if T_world_optical is None else CameraMotion())
+            sf = self._kinect_camera(cam).process(rgb, z, seg, self.time, motion, self._materials())
+            self.sensor_ms = 1000.0 * (time.thread_time() - t0)   # highlights + camera model
+            return Frame(sf.rgb, sf.depth, sf.true_depth, sf.seg, cam, T, self.T_world_base(),
+                         self.time, tuple(float(v) for v in self.sensor.D))
+        self.sensor_ms = 0.0
+        # sensor noise drawn from the frame's time, not from a shared stream: a frame is the same
+        # whoever renders it and however many frames were rendered before (the lockstep ports
+        # render on demand, the simulator node every tick)
+        rng = np.random.default_rng([self.seed, frame_key(self.time)])
+        if noise and self.rgb_noise > 0:
+            rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape, rng), dtype=cv2.CV_8U)
+        depth = sensor.kinect_depth(z, self.kinect, rng) if noise else np.where(
+            (z >= self.kinect.depth_min) & (z <= self.kinect.depth_max), z, np.nan).astype(np.float32)
+        return Frame(rgb, depth, z, seg, cam, T, self.T_world_base(), self.time)
+
+    def _render_pinhole(self, cam: PinholeCamera, T: np.ndarray):
+        """The ideal pinhole frame: planes by homography, objects and furniture by TinyRenderer,
+        composited by depth. Returns (rgb uint8, optical z float32 with inf = nothing, labels)."""
         view = sensor.gl_list(sensor.gl_view(T))
         proj = sensor.gl_list(sensor.gl_projection(cam, NEAR, FAR))
         _, _, rgba, dbuf, segb = self._pb.getCameraImage(
@@ -381,13 +450,26 @@ class World:
             labs = np.zeros(sb.shape, np.int32)
             labs[ok] = lut[sb[ok]]
             seg[front] = labs
-        if noise and self.rgb_noise > 0:
-            rgb = cv2.add(rgb, self._rgb_noise_sample(rgb.shape), dtype=cv2.CV_8U)
-        depth = sensor.kinect_depth(z, self.kinect, self.rng) if noise else np.where(
-            (z >= self.kinect.depth_min) & (z <= self.kinect.depth_max), z, np.nan).astype(np.float32)
-        return Frame(rgb, depth, z, seg, cam, T, self.T_world_base(), self.time)
+        return rgb, z, seg
 
-    def _rgb_noise_sample(self, shape) -> np.ndarray:
+    def _kinect_camera(self, cam: PinholeCamera):
+        """The realistic Kinect of this world for ``cam`` (one per resolution, made on first use)."""
+        from .kinect_camera import KinectCamera
+        if cam not in self._kinect_cams:
+            self._kinect_cams[cam] = KinectCamera(cam, self.sensor, self.kinect.depth_min,
+                                                  self.kinect.depth_max, self.seed, self.kinect.rate)
+        return self._kinect_cams[cam]
+
+    def _materials(self) -> dict:
+        """IR (albedo, gloss) per segmentation label: the floor's type, walls, furniture, objects."""
+        d = self.sensor.depth
+        lut = {SEG_FLOOR: d.material(textures.FLOOR_MATERIAL[self.arena.floor_type]),
+               SEG_WALL: d.material("matte"), SEG_FURNITURE: d.material("varnished")}
+        for oid, o in self._objects.items():
+            lut[oid] = d.material(get_class(o.class_name).material)
+        return lut
+
+    def _rgb_noise_sample(self, shape, rng) -> np.ndarray:
         """Pixel noise for one frame: a random window of a few pre-drawn noise images (a fresh
         Gaussian draw per frame would cost more than the rest of the colour pipeline)."""
         H, W, C = shape
@@ -397,7 +479,7 @@ class World:
             for b in bank:
                 cv2.randn(b, 0, self.rgb_noise)
             self._noise_bank = bank
-        k, dy, dx = self.rng.integers(0, 4), self.rng.integers(0, 32), self.rng.integers(0, 32)
+        k, dy, dx = rng.integers(0, 4), rng.integers(0, 32), rng.integers(0, 32)
         return bank[k, dy:dy + H, dx:dx + W]
 
     def topview(self, m_per_px: float = 0.02, labels: bool = True) -> np.ndarray:
@@ -426,17 +508,20 @@ def _mesh_assets(key: str, parts, seed: int):
 
 
 # ---- training views ----------------------------------------------------------------------
-_STAGES: dict[str, World] = {}
+_STAGES: dict[tuple, World] = {}
 STAGE_MAX_DISTANCE = 14.0  # m; the camera must stay inside the stage room
 
 
-def _stage(floor_type: str) -> World:
-    """An empty 30 x 30 m room per floor type, reused by every render_object_view call."""
-    if floor_type not in _STAGES:
+def _stage(floor_type: str, realistic: bool | None = None) -> World:
+    """An empty 30 x 30 m room per floor type and camera (``realistic`` None: kinect.yaml's
+    realism), reused by every render_object_view call."""
+    sensor = KinectRealism.from_yaml(realistic)
+    key = (floor_type, sensor.enabled)
+    if key not in _STAGES:
         from .arena import empty_arena
-        _STAGES[floor_type] = World(empty_arena(room=(30.0, 30.0), origin=(-15.0, -15.0),
-                                                floor_type=floor_type), seed=0)
-    return _STAGES[floor_type]
+        _STAGES[key] = World(empty_arena(room=(30.0, 30.0), origin=(-15.0, -15.0),
+                                         floor_type=floor_type), seed=0, sensor=sensor)
+    return _STAGES[key]
 
 
 def camera_pose_looking(target, distance: float, azimuth: float, height: float,
@@ -455,11 +540,13 @@ def camera_pose_looking(target, distance: float, azimuth: float, height: float,
 def render_object_view(class_name: str, distance: float, azimuth_deg: float,
                        camera_height: float | None = None, tilt_deg: float | None = None,
                        yaw_deg: float = 0.0, resolution=(640, 480), look_at: bool = False,
-                       floor_type: str | None = None, noise: bool = True) -> Frame:
+                       floor_type: str | None = None, noise: bool = True,
+                       realistic: bool | None = None) -> Frame:
     """One object alone on the floor seen from ``distance`` m (horizontal, camera to object
     centre) at ``azimuth_deg`` in the *object* frame (0 = facing its front/label, 90 = its +y
     side). The camera is at ``camera_height`` (default the mast) with the robot's tilt, or aimed
-    at the object when ``look_at``. The object's id in ``Frame.seg`` is 1.
+    at the object when ``look_at``. The object's id in ``Frame.seg`` is 1. ``realistic``
+    chooses the camera (None: kinect.yaml's realism); the realistic one is static here.
     """
     cls = get_class(class_name)
     if not (math.isfinite(distance) and 0 < distance <= STAGE_MAX_DISTANCE):
@@ -467,7 +554,7 @@ def render_object_view(class_name: str, distance: float, azimuth_deg: float,
     if floor_type is not None and floor_type not in textures.FLOOR_TYPES:
         raise ValueError(f"unknown floor type '{floor_type}'; known: "
                          f"{', '.join(textures.FLOOR_TYPES)}")
-    st = _stage(floor_type or "wood")
+    st = _stage(floor_type or "wood", realistic)
     for oid in list(st._objects):
         st.remove_object(oid)
     yaw = math.radians(yaw_deg)
