@@ -10,7 +10,8 @@ add_compile_options(-Wall -Wextra)
 
 # One dependency list, reused by find_package and catkin_package.
 # nav_msgs and std_srvs are used by the map part (cmake/map.cmake).
-set(PKG_DEPS roscpp sensor_msgs geometry_msgs visualization_msgs nav_msgs std_srvs
+# roslib: the tools find the package's config the ROS way (ros::package::getPath).
+set(PKG_DEPS roscpp roslib sensor_msgs geometry_msgs visualization_msgs nav_msgs std_srvs
   pcl_conversions tf2_ros tf2_eigen sos_msgs)
 find_package(catkin REQUIRED COMPONENTS ${PKG_DEPS})
 find_package(PCL REQUIRED COMPONENTS common io filters kdtree search sample_consensus
@@ -21,7 +22,7 @@ find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sos_near sos_near_ros
+  LIBRARIES sos_near sos_near_ros sos_params
   CATKIN_DEPENDS ${PKG_DEPS}
   DEPENDS PCL
 )
@@ -45,10 +46,16 @@ add_library(sos_near
   src/near/registration.cpp
   src/near/dataset.cpp
   src/near/recognizer.cpp
+  src/near/pipeline.cpp
 )
 target_link_libraries(sos_near ${PCL_LIBRARIES} ${OpenCV_LIBS} OpenMP::OpenMP_CXX)
 # GCC 12 reports a false -Warray-bounds inside Eigen's umeyama (instantiated by PCL's ICP).
 set_source_files_properties(src/near/registration.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
+
+# Parameters from the config YAML files for the ROS-free tools (the nodes read the same files
+# from the parameter server).
+add_library(sos_params src/common/yaml_params.cpp)
+target_link_libraries(sos_params ${OpenCV_LIBS} ${catkin_LIBRARIES})
 
 # The node class lives in a library so that the node, tests and a nodelet could share it.
 add_library(sos_near_ros src/near_recognizer_node.cpp)
@@ -65,6 +72,7 @@ foreach(tool sos_clusters sos_near_train sos_near_bench sos_near_classify)
   add_executable(${tool} tools/${tool}.cpp)
   target_link_libraries(${tool} sos_near)
 endforeach()
+target_link_libraries(sos_near_classify sos_params)
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_near test/test_near.cpp)
@@ -75,11 +83,20 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_near PRIVATE
       SOS_SHARED_DATA="${SOS_SHARED_DATA}")
   endif()
+  # NearPipeline, its parameters and the node's checks: the tiny committed model, no roscore.
+  catkin_add_gtest(test_near_pipeline test/test_near_pipeline.cpp)
+  if(TARGET test_near_pipeline)
+    target_link_libraries(test_near_pipeline sos_near_ros sos_params)
+    target_compile_definitions(test_near_pipeline PRIVATE
+      SOS_SHARED_DATA="${SOS_SHARED_DATA}"
+      SOS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
+      SOS_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
+  endif()
   find_package(rostest REQUIRED)
   add_rostest(test/near_recognizer.test DEPENDENCIES near_recognizer)
 endif()
 
-install(TARGETS sos_near sos_near_ros
+install(TARGETS sos_near sos_near_ros sos_params
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

@@ -2,9 +2,14 @@
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "near_recognizer");
-  sos::NearRecognizerNode node(ros::NodeHandle(), ros::NodeHandle("~"));
-  ros::AsyncSpinner spinner(2);  // the service runs while clouds keep arriving
-  spinner.start();
-  ros::waitForShutdown();
+  try {
+    sos::NearRecognizerNode node(ros::NodeHandle(), ros::NodeHandle("~"));
+    ros::AsyncSpinner spinner(2);  // the services run while clouds keep arriving
+    spinner.start();
+    ros::waitForShutdown();
+  } catch (const sos::ParamError& e) {
+    ROS_FATAL("near_recognizer: %s", e.what());
+    return 1;
+  }
   return 0;
 }

@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
-"""rostest of near_recognizer: answers for a box on the floor, error answers for bad clouds and
-targets, and the node keeps serving afterwards."""
+"""rostest of near_recognizer: answers for a box on the floor, the status of bad clouds and
+targets (the node keeps serving), approach frames taken by ~capture, and sos_near_classify giving
+exactly the node's answer on the same frames written as PCD files."""
+import json
 import math
 import os
 import struct
+import subprocess
 import sys
+import tempfile
 import time
 import unittest
 
@@ -14,11 +18,30 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import PointStamped, TransformStamped
 from sensor_msgs.msg import PointCloud2, PointField
+from roslib.packages import find_node, get_pkg_dir
+from sos_msgs.msg import RecognitionResult as Result
 from sos_msgs.srv import Recognize, RecognizeRequest
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-CAMERA = "camera_link"  # 0.6 m above odom, axes as odom (see near_recognizer.test)
+CAMERA = "camera_link"  # 0.6 m above odom, axes as odom
+CAMERA2 = "camera_link_2"  # a second approach pose: 5 cm left, 3 cm back, turned 4 degrees
 BOX_AT = (1.0, 0.0)     # m, in odom
+MODEL = os.path.join(get_pkg_dir("sos_cpp"), "test", "data", "tiny_model")
+
+
+def f32(v):
+    """v rounded to float32, as a PCD's VIEWPOINT keeps it (so tf and the file hold one pose)."""
+    return [float(x) for x in np.asarray(v, np.float32)]
+
+
+def yaw_quaternion(deg):
+    a = math.radians(deg) / 2
+    return f32([math.cos(a), 0.0, 0.0, math.sin(a)])  # w x y z
+
+
+POSES = {CAMERA: (f32([0.0, 0.0, 0.6]), f32([1.0, 0.0, 0.0, 0.0])),
+         CAMERA2: (f32([-0.03, 0.05, 0.6]), yaw_quaternion(4.0))}
 
 
 def scene(with_box=True):
@@ -91,6 +114,41 @@ def read_pcd_xyzrgba(path):
     return pts[keep], rgb[keep]
 
 
+def rotation(q):
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def seen_from(frame, pts):
+    """Points of the CAMERA-frame scene as the camera `frame` sees them."""
+    world = pts.astype(float) + np.array(POSES[CAMERA][0])
+    t, q = POSES[frame]
+    return ((world - t) @ rotation(q)).astype(np.float32)
+
+
+def write_pcd(path, pts, cols, frame):
+    """A binary PCD of x y z rgb with the pose of `frame` in VIEWPOINT."""
+    t, (w, x, y, z) = POSES[frame]
+    rgb = np.array([(int(r) << 16) | (int(g) << 8) | int(b) for r, g, b in cols], np.uint32)
+    data = np.empty(len(pts), [("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("rgb", "<u4")])
+    data["x"], data["y"], data["z"], data["rgb"] = pts[:, 0], pts[:, 1], pts[:, 2], rgb
+    head = ("VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+            f"WIDTH {len(pts)}\nHEIGHT 1\nVIEWPOINT " + " ".join("%.9g" % v for v in (*t, w, x, y, z))
+            + f"\nPOINTS {len(pts)}\nDATA binary\n")
+    with open(path, "wb") as f:
+        f.write(head.encode() + data.tobytes())
+
+
+def tool_answer(target, files):
+    """sos_near_classify on PCD files, with its default parameters (the package's config)."""
+    tool = find_node("sos_cpp", "sos_near_classify")[0]
+    out = subprocess.run([tool, "--model", MODEL, "--target", ",".join(repr(float(v)) for v in target),
+                          *files], capture_output=True, text=True, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
 def cloud_msg(pts, cols=None, frame=CAMERA):
     msg = PointCloud2()
     msg.header.stamp = rospy.Time.now()
@@ -123,31 +181,32 @@ class NearRecognizerTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("near_recognizer_test")
-        cls.tf = tf2_ros.StaticTransformBroadcaster()
-        t = TransformStamped()
-        t.header.stamp = rospy.Time.now()
-        t.header.frame_id, t.child_frame_id = "odom", CAMERA
-        t.transform.translation.z = 0.6
-        t.transform.rotation.w = 1.0
-        # the PCL sample camera: optical axes (z forward, y down) pitched 33 deg down
-        m = TransformStamped()
-        m.header.stamp = t.header.stamp
-        m.header.frame_id, m.child_frame_id = "odom", MUG_CAMERA
-        m.transform.translation.z = 1.0
+        # the PCL sample camera: optical axes (z forward, y down) pitched 33 deg down, 1 m up
         p = math.radians(33.0)
         R = np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]], float)  # optical -> level (z up)
         Ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-        q = quaternion(Ry @ R)
-        (m.transform.rotation.w, m.transform.rotation.x, m.transform.rotation.y,
-         m.transform.rotation.z) = q
-        cls.tf.sendTransform([t, m])
+        POSES[MUG_CAMERA] = (f32([0.0, 0.0, 1.0]), f32(quaternion(Ry @ R)))
+        cls.tf = tf2_ros.StaticTransformBroadcaster()
+        now = rospy.Time.now()
+        msgs = []
+        for frame, (pos, q) in POSES.items():
+            t = TransformStamped()
+            t.header.stamp = now
+            t.header.frame_id, t.child_frame_id = "odom", frame
+            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = pos
+            (t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
+             t.transform.rotation.z) = q
+            msgs.append(t)
+        cls.tf.sendTransform(msgs)
         cls.pub = rospy.Publisher("camera/depth_registered/points", PointCloud2, queue_size=1,
                                   latch=True)
         cls.markers = []
         rospy.Subscriber("near/clusters", MarkerArray, lambda m: cls.markers.append(m))
         rospy.wait_for_service("recognize", timeout=30.0)
         cls.srv = rospy.ServiceProxy("recognize", Recognize)
+        cls.capture = rospy.ServiceProxy("near_recognizer/capture", Trigger)
         cls.good = cloud_msg(*scene())
+        cls.work = tempfile.mkdtemp(prefix="near_recognizer_test_")
 
     def publish(self, msg):
         msg.header.stamp = rospy.Time.now()
@@ -162,94 +221,140 @@ class NearRecognizerTest(unittest.TestCase):
         req.queries = list(queries)
         return self.srv(req)
 
+    def refused(self, r, status, words):
+        self.assertFalse(r.result.success)
+        self.assertEqual(r.result.status, status, r.result.error)
+        self.assertIn(words, r.result.error)
+
+    def cubes(self):
+        deadline = time.time() + 5.0
+        while not self.markers and time.time() < deadline:
+            time.sleep(0.1)
+        self.assertTrue(self.markers, "no clusters published for rviz")
+        return [m for m in self.markers[-1].markers if m.ns == "near_clusters"]
+
+    def same_as_tool(self, r, target, frames):
+        """The tool on the same frames (PCD files, VIEWPOINT = the tf pose) says exactly this."""
+        files = []
+        for k, (pts, cols, frame) in enumerate(frames):
+            files.append(os.path.join(self.work, f"frame_{k}.pcd"))
+            write_pcd(files[-1], pts, cols, frame)
+        a = tool_answer(target, files)
+        res = r.result
+        self.assertEqual(a["status"], res.status)
+        self.assertEqual(a["classes"], list(res.classes))
+        self.assertEqual(a["n_points"], res.n_points)
+        self.assertEqual(a["n_returns"], res.n_returns)
+        self.assertEqual(a["frames_used"], res.n_frames)
+        self.assertEqual([f["status"] for f in a["frames"]], list(res.frame_status))
+        self.assertEqual(list(np.float32(a["probabilities"])), list(np.float32(res.probabilities)))
+        self.assertEqual(a["predicted"] or "", res.best_class)
+        if a["centroid"] is not None:
+            np.testing.assert_allclose(a["centroid"], [res.position.x, res.position.y, res.position.z],
+                                       atol=1e-4)
+
     def test_all(self):
         # one method: the cases share the node and must run in this order
-        r = self.ask()
-        self.assertFalse(r.result.success)
-        self.assertIn("no cloud received", r.result.error)
+        self.refused(self.ask(), Result.STATUS_COULD_NOT_LOOK, "no cloud received")
+        self.check_answer()
+        self.check_bad_input()
+        self.check_capture()
+        self.check_mug()
 
+    def check_answer(self):
         self.publish(self.good)
         r = self.ask()
         self.assertTrue(r.result.success, r.result.error)
+        self.assertEqual(r.result.status, Result.STATUS_RECOGNIZED)
         classes = list(r.result.classes)
         self.assertGreaterEqual(len(classes), 2)
+        self.assertEqual(len(r.result.probabilities), len(classes))
         self.assertAlmostEqual(sum(r.result.probabilities), 1.0, places=4)
-        self.assertIn(r.result.best_class, classes)
+        self.assertEqual(r.result.best_class, classes[int(np.argmax(r.result.probabilities))])
         self.assertGreater(r.result.n_points, 100)
+        self.assertGreaterEqual(r.result.n_returns, r.result.n_points)
         self.assertEqual(r.result.n_frames, 1)
+        self.assertEqual(list(r.result.frame_status), ["used"])
         self.assertEqual(r.result.header.frame_id, "odom")
         self.assertAlmostEqual(r.result.position.x, BOX_AT[0], delta=0.06)
         self.assertAlmostEqual(r.result.position.y, BOX_AT[1], delta=0.03)
         self.assertAlmostEqual(r.result.position.z, 0.06, delta=0.04)
         self.assertEqual(r.cloud.width * r.cloud.height, r.result.n_points)
-        deadline = time.time() + 5.0
-        while not self.markers and time.time() < deadline:
-            time.sleep(0.1)
-        self.assertTrue(self.markers, "no clusters published for rviz")
-        cubes = [m for m in self.markers[-1].markers if m.ns == "near_clusters"]
-        self.assertEqual(len(cubes), 1)
+        self.assertEqual(len(self.cubes()), 1)
+        self.same_as_tool(r, (*BOX_AT, 0.0), [(*scene(), CAMERA)])
 
-        # the queried subset is renormalised
-        r = self.ask(queries=classes[:2])
-        self.assertTrue(r.result.success, r.result.error)
-        self.assertEqual(list(r.result.classes), classes[:2])
-        self.assertAlmostEqual(sum(r.result.probabilities), 1.0, places=4)
-        r = self.ask(queries=["teapot"])
-        self.assertFalse(r.result.success)
-        self.assertIn("teapot", r.result.error)
+        # the queried subset is renormalised in query_*; the all-class answer stays as it is
+        q = self.ask(queries=classes[1:2])
+        self.assertTrue(q.result.success, q.result.error)
+        self.assertEqual(list(q.result.query_classes), classes[1:2])
+        self.assertEqual(list(q.result.query_probabilities), [1.0])
+        self.assertEqual(q.result.query_best_class, classes[1])
+        self.assertEqual(list(q.result.probabilities), list(r.result.probabilities))
+        self.assertEqual(q.result.best_class, r.result.best_class)
+        self.refused(self.ask(queries=["teapot"]), Result.STATUS_ERROR, "teapot")
 
-        # bad targets
+    def check_bad_input(self):
+        # targets: floor only there (looked, nothing), out of view, a frame without tf
         r = self.ask(x=0.6, y=-0.4)
-        self.assertFalse(r.result.success)
-        self.assertIn("no object within", r.result.error)
-        r = self.ask(frame="nowhere")
-        self.assertFalse(r.result.success)
-        self.assertIn("nowhere", r.result.error)
-
-        # bad clouds
+        self.refused(r, Result.STATUS_NO_OBJECT, "no object within")
+        self.assertEqual(r.result.n_returns, 0)
+        self.same_as_tool(r, (0.6, -0.4, 0.0), [(*scene(), CAMERA)])
+        self.refused(self.ask(x=5.0, y=3.0), Result.STATUS_NO_DEPTH, "no depth within")
+        self.refused(self.ask(frame="nowhere"), Result.STATUS_ERROR, "nowhere")
+        # clouds the node cannot look with
         self.publish(cloud_msg(np.zeros((0, 3), np.float32), np.zeros((0, 3), np.uint8)))
-        r = self.ask()
-        self.assertFalse(r.result.success)
-        self.assertIn("empty", r.result.error)
+        self.refused(self.ask(), Result.STATUS_COULD_NOT_LOOK, "empty")
         pts, _ = scene()
         self.publish(cloud_msg(pts))
-        r = self.ask()
-        self.assertFalse(r.result.success)
-        self.assertIn("colour", r.result.error)
+        self.refused(self.ask(), Result.STATUS_COULD_NOT_LOOK, "colour")
         nan = np.full((500, 3), np.nan, np.float32)
         self.publish(cloud_msg(nan, np.zeros((500, 3), np.uint8)))
-        r = self.ask()
-        self.assertFalse(r.result.success)
-        self.assertIn("NaN", r.result.error)
-        bad_frame = cloud_msg(*scene(), frame="unknown_camera")
-        self.publish(bad_frame)
-        r = self.ask()
-        self.assertFalse(r.result.success)
-        self.assertIn("unknown_camera", r.result.error)
-
+        self.refused(self.ask(), Result.STATUS_COULD_NOT_LOOK, "NaN")
+        self.publish(cloud_msg(*scene(), frame="unknown_camera"))
+        self.refused(self.ask(), Result.STATUS_COULD_NOT_LOOK, "unknown_camera")
+        c = self.capture()
+        self.assertFalse(c.success)
+        self.assertIn("unknown_camera", c.message)
         # and it still serves
         self.publish(self.good)
         r = self.ask()
         self.assertTrue(r.result.success, r.result.error)
 
-        # the real Kinect frame of a mug on a table: the mug is one cluster
+    def check_capture(self):
+        pts, cols = scene()
+        frames = [(pts, cols, CAMERA), (seen_from(CAMERA2, pts), cols, CAMERA2)]
+        for p, c, frame in frames:
+            self.publish(cloud_msg(p, c, frame=frame))
+            ok = self.capture()
+            self.assertTrue(ok.success, ok.message)
+        r = self.ask()
+        self.assertTrue(r.result.success, r.result.error)
+        self.assertEqual(r.result.n_frames, 2)
+        self.assertEqual(list(r.result.frame_status), ["used", "used"])
+        self.same_as_tool(r, (*BOX_AT, 0.0), frames)
+        # the captures were used once: the next answer is the newest cloud's
+        r = self.ask()
+        self.assertEqual(r.result.n_frames, 1)
+
+    def check_mug(self):
+        # the real Kinect frame of a mug on a table: the mug is one cluster, as the tool says
         if not os.path.exists(MUG_PCD):
             rospy.logwarn("skipping the mug check: %s is absent", MUG_PCD)
             return
         self.markers.clear()
-        self.publish(cloud_msg(*read_pcd_xyzrgba(MUG_PCD), frame=MUG_CAMERA))
-        r = self.ask(x=0.064, y=0.066, z=0.757, frame=MUG_CAMERA)  # the mug, camera frame
+        pts, cols = read_pcd_xyzrgba(MUG_PCD)
+        self.publish(cloud_msg(pts, cols, frame=MUG_CAMERA))
+        t, q = POSES[MUG_CAMERA]
+        mug = rotation(q) @ np.array([0.064, 0.066, 0.757]) + t  # the mug, in odom
+        r = self.ask(*mug[:2], z=float(mug[2]))
         self.assertTrue(r.result.success, r.result.error)
         self.assertGreater(r.result.n_points, 500)
-        pts = np.frombuffer(r.cloud.data, "<f4").reshape(-1, r.cloud.point_step // 4)[:, :3]
-        extent = pts.max(axis=0) - pts.min(axis=0)
+        cloud = np.frombuffer(r.cloud.data, "<f4").reshape(-1, r.cloud.point_step // 4)[:, :3]
+        extent = cloud.max(axis=0) - cloud.min(axis=0)
         self.assertLess(extent.max(), 0.18, f"mug cluster extent {extent}")
         self.assertGreater(extent[2], 0.07)  # about 10 cm tall (odom z is up)
-        deadline = time.time() + 5.0
-        while not self.markers and time.time() < deadline:
-            time.sleep(0.1)
-        cubes = [m for m in self.markers[-1].markers if m.ns == "near_clusters"]
-        self.assertEqual(len(cubes), 1)
+        self.assertEqual(len(self.cubes()), 1)
+        self.same_as_tool(r, mug, [(pts, cols, MUG_CAMERA)])
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ namespace sos {
 namespace near {
 namespace synthetic {
 
-enum class Shape { Box, Cylinder };
+// Box: a 16 x 6 x 12 cm packet; Cylinder: a can; Post: 5 x 5 cm, 1 m tall (a table leg).
+enum class Shape { Box, Cylinder, Post };
 
 // Camera (optical frame: x right, y down, z forward) at distance d and bearing `bearing_deg`
 // from the world origin, at height h, looking at the origin. Returns camera-in-world pose.
@@ -56,8 +57,9 @@ inline Cloud::Ptr view(Shape shape, const Eigen::Affine3f& pose, const Eigen::Ve
     if (n.dot(cam - p) <= 0.0f) return;  // back face
     world.push_back(colored(p, r, g, b));
   };
-  if (shape == Shape::Box) {
-    const float sx = 0.16f, sy = 0.06f, sz = 0.12f;  // a slim box (a cereal packet)
+  if (shape == Shape::Box || shape == Shape::Post) {
+    const bool post = shape == Shape::Post;
+    const float sx = post ? 0.05f : 0.16f, sy = post ? 0.05f : 0.06f, sz = post ? 1.0f : 0.12f;
     for (float u = -sx / 2; u <= sx / 2; u += step) {
       for (float w = 0; w <= sz; w += step) {
         const uint8_t band = static_cast<uint8_t>(static_cast<int>(w / 0.03f) % 2 ? 220 : 40);

@@ -1,19 +1,19 @@
-// sos_near_classify --model DIR --roi X,Y,Z,R FRAME.pcd [FRAME.pcd ...] [--json OUT]
-// sos_near_classify --model DIR --serve
-//   What the near_recognizer node does with an ROI, on PCD frames instead of topics: in each
-//   frame (camera optical frame, VIEWPOINT = camera pose in the fixed frame) remove the floor
-//   plane, cluster, take the cluster nearest the ROI centre (X,Y,Z in the fixed frame, within R
-//   m horizontally); register the frames' clusters by ICP and classify the merged cloud
-//   (PFHRGB BoW + SVM). Prints one JSON object: predicted class (null when no frame has an
-//   object near the ROI), probabilities of every model class, points, frames used, centroid.
+// sos_near_classify --model DIR [--params FILE] --target X,Y,Z[,R] FRAME.pcd [...] [--json OUT]
+// sos_near_classify --model DIR [--params FILE] --serve
+//   The near_recognizer node's recognition (sos::near::NearPipeline, the same parameters from
+//   config/near_recognizer.yaml) on PCD frames: each a whole camera frame in the optical frame
+//   with the camera pose in the fixed frame in VIEWPOINT; the target X,Y,Z is in the fixed frame
+//   (R overrides roi_radius). Prints one JSON object: status (recognized | no_object | no_depth |
+//   could_not_look), probabilities of every model class and the best of them (null unless
+//   recognized), points, returns near the target, frames used, centroid, each frame's status.
 //   --serve loads the model once and answers requests on stdin, one per line,
-//   "X,Y,Z,R FRAME.pcd [FRAME.pcd ...]", with one JSON line each (bad requests get
-//   {"error": ...} and the tool serves on); an empty line or EOF ends.
-#include "sos_cpp/near/dataset.h"
+//   "X,Y,Z[,R] FRAME.pcd [FRAME.pcd ...]", with one JSON line each (bad requests get
+//   {"status": "error", "error": ...} and the tool serves on); an empty line or EOF ends.
+//   --params defaults to the sos_cpp package's config/near_recognizer.yaml (found by rospack).
 #include "sos_cpp/near/json.h"
-#include "sos_cpp/near/recognizer.h"
+#include "sos_cpp/near/pipeline.h"
+#include "sos_cpp/yaml_params.h"
 
-#include <pcl/common/centroid.h>
 #include <pcl/console/print.h>
 
 #include <cmath>
@@ -29,138 +29,120 @@ using namespace sos::near;
 namespace {
 
 const char* kUsage =
-    "usage: sos_near_classify --model DIR --roi X,Y,Z,R FRAME.pcd [FRAME.pcd ...] [--json OUT]"
-    " [--threads T]\n       sos_near_classify --model DIR --serve [--threads T]"
-    "   (stdin lines: X,Y,Z,R FRAME.pcd [FRAME.pcd ...])\n";
+    "usage: sos_near_classify --model DIR [--params FILE] --target X,Y,Z[,R] FRAME.pcd [...]"
+    " [--json OUT] [--threads T]\n"
+    "       sos_near_classify --model DIR [--params FILE] --serve [--threads T]"
+    "   (stdin lines: X,Y,Z[,R] FRAME.pcd [FRAME.pcd ...])\n";
 
 int usage(const std::string& why) {
   std::cerr << "sos_near_classify: " << why << "\n" << kUsage;
   return 2;
 }
 
-// X,Y,Z,R with finite numbers and R > 0; false otherwise.
-bool parseRoi(const std::string& text, Roi* roi) {
+struct Target {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  float radius = 0.0f;  // 0 = the parameters' roi_radius
+};
+
+// X,Y,Z or X,Y,Z,R with finite numbers, R in the documented roi_radius range.
+bool parseTarget(const std::string& text, Target* t, std::string* why) {
   std::stringstream ss(text);
   std::string part;
-  float v[4];
-  int k = 0;
+  std::vector<double> v;
   while (std::getline(ss, part, ',')) {
-    if (k >= 4) return false;
     char* end = nullptr;
-    v[k] = std::strtof(part.c_str(), &end);
-    if (part.empty() || !end || *end != '\0' || !std::isfinite(v[k])) return false;
-    ++k;
+    const double x = std::strtod(part.c_str(), &end);
+    if (part.empty() || !end || *end != '\0' || !std::isfinite(x)) {
+      *why = "bad target '" + text + "': need X,Y,Z or X,Y,Z,R (finite numbers)";
+      return false;
+    }
+    v.push_back(x);
   }
-  if (k != 4 || v[3] <= 0.0f) return false;
-  roi->center = Eigen::Vector3f(v[0], v[1], v[2]);
-  roi->radius = v[3];
+  if (v.size() != 3 && v.size() != 4) {
+    *why = "bad target '" + text + "': need X,Y,Z or X,Y,Z,R";
+    return false;
+  }
+  t->point = Eigen::Vector3d(v[0], v[1], v[2]);
+  t->radius = v.size() == 4 ? static_cast<float>(v[3]) : 0.0f;
+  if (v.size() == 4 && !(v[3] >= 0.05 && v[3] <= 1.0)) {
+    *why = "bad target '" + text + "': R (roi_radius) must be in 0.05 - 1.0 m";
+    return false;
+  }
   return true;
 }
 
-// One recognition. Throws InputError for unreadable, empty or all-NaN frames (the caller's
-// fault); a frame without floor or object is skipped and named in "frames".
-std::string classify(const Recognizer& rec, const Roi& roi, const std::vector<std::string>& files) {
-  Stopwatch watch;
-  if (files.empty()) throw InputError("give at least one PCD frame");
-  std::vector<Cloud::Ptr> clouds;
-  for (const auto& path : files) {
-    Cloud::Ptr c = loadPcd(path);
-    try {
-      finitePoints(*c);
-    } catch (const InputError& e) {
-      throw InputError(path + ": " + e.what());
-    }
-    clouds.push_back(c);
+// A frame from a PCD file; throws InputError naming the file when it cannot be read or has no
+// camera pose. An empty or all-NaN file is a frame (its status says so), not an error.
+NearFrame loadFrame(const std::string& path) {
+  Cloud::Ptr c = loadPcd(path);
+  if (c->sensor_orientation_.angularDistance(Eigen::Quaternionf::Identity()) < 1e-6f &&
+      c->sensor_origin_.head<3>().norm() < 1e-9f) {
+    throw InputError(path + " has no camera pose (VIEWPOINT 0 0 0 1 0 0 0): the target and "
+                            "the crop are in the fixed frame");
   }
-  std::vector<Frame> objects;
-  std::vector<std::string> frame_rows;
-  for (size_t i = 0; i < clouds.size(); ++i) {
-    const Cloud& scene = *clouds[i];
-    SegmentationParams p = datasetSegmentation();  // the segmentation the model was trained on
-    p.up = upInSensorFrame(scene);
-    const Eigen::Affine3f pose = sensorPose(scene);
-    Roi local;
-    local.center = pose.inverse() * roi.center;
-    local.radius = roi.radius;
-    std::string status;
-    int n_clusters = 0;
-    try {
-      SegmentationResult seg = Segmenter(p).segment(scene, local);
-      // A cluster reaching the top of the height band was cut there: the foot of something
-      // taller (a table or chair leg, a wall), not a small object standing on the floor.
-      std::vector<Cluster> small;
-      for (auto& c : seg.clusters) {
-        if (c.height < p.max_height - 0.02f) small.push_back(c);
-      }
-      seg.clusters.swap(small);
-      n_clusters = static_cast<int>(seg.clusters.size());
-      const int k = nearestCluster(seg, local.center, roi.radius);
-      if (k < 0) {
-        status = "no object cluster";
-      } else {
-        objects.push_back(Frame{seg.clusters[k].cloud, pose});
-        status = "used";
-      }
-    } catch (const InputError& e) {
-      status = e.what();  // e.g. no floor plane in this crop: the other frames may still do
-    }
-    frame_rows.push_back("{\"file\": " + json::str(files[i]) + ", \"status\": " + json::str(status) +
-                         ", \"clusters\": " + std::to_string(n_clusters) + "}");
-  }
-  const auto& classes = rec.classes();
-  std::vector<std::string> names;
-  for (const auto& c : classes) names.push_back(json::str(c));
-  std::string head = "{\"classes\": " + json::list(names) + ", \"roi\": " + json::vec(roi.center) +
-                     ", \"roi_radius\": " + json::num(roi.radius, 4) +
-                     ", \"frames\": " + json::list(frame_rows);
-  if (objects.empty()) {
-    std::ostringstream msg;
-    msg.precision(3);
-    msg << "no object within " << roi.radius << " m of (" << roi.center.x() << ", " << roi.center.y()
-        << ") in " << files.size() << " frame(s)";
-    return head + ", \"predicted\": null, \"message\": " + json::str(msg.str()) +
-           ", \"n_points\": 0, \"frames_used\": 0, \"ms\": " + json::num(watch.ms(), 5) + "}";
-  }
-  RegistrationResult reg = registerFrames(objects);
-  Recognition r;
-  try {
-    r = rec.recognize(*reg.merged);
-  } catch (const InputError& e) {
-    return head + ", \"predicted\": null, \"message\": " + json::str(e.what()) +
-           ", \"n_points\": " + std::to_string(reg.merged->size()) +
-           ", \"frames_used\": " + std::to_string(objects.size()) + ", \"ms\": " +
-           json::num(watch.ms(), 5) + "}";
-  }
-  Eigen::Vector4f c;
-  pcl::compute3DCentroid(*reg.merged, c);
-  std::vector<std::string> probs;
-  for (double v : r.probabilities) probs.push_back(json::num(v, 5));
-  return head + ", \"predicted\": " + json::str(classes[r.best]) +
-         ", \"probability\": " + json::num(r.probabilities[r.best], 5) +
-         ", \"probabilities\": " + json::list(probs) +
-         ", \"n_points\": " + std::to_string(reg.merged->size()) +
-         ", \"n_keypoints\": " + std::to_string(r.n_keypoints) +
-         ", \"frames_used\": " + std::to_string(objects.size()) +
-         ", \"centroid\": " + json::vec(c.head<3>()) + ", \"ms\": " + json::num(watch.ms(), 5) + "}";
+  return viewpointFrame(c, path);
 }
 
-int serve(const Recognizer& rec) {
+std::string frameRows(const NearResult& r) {
+  std::vector<std::string> rows;
+  for (const auto& f : r.frames) {
+    rows.push_back("{\"status\": " + json::str(toString(f.status)) +
+                   ", \"crop_points\": " + std::to_string(f.crop_points) +
+                   ", \"returns\": " + std::to_string(f.returns) +
+                   ", \"clusters\": " + std::to_string(f.segmentation.clusters.size()) +
+                   (f.detail.empty() ? "" : ", \"detail\": " + json::str(f.detail)) + "}");
+  }
+  return json::list(rows);
+}
+
+std::string answer(const NearPipeline& pipe, const Target& t, const std::vector<std::string>& files) {
+  if (files.empty()) throw InputError("give at least one PCD frame");
+  std::vector<NearFrame> frames;
+  for (const auto& path : files) frames.push_back(loadFrame(path));
+  const NearResult r = pipe.run(frames, t.point, t.radius);
+  std::vector<std::string> names, files_json, probs;
+  for (const auto& c : pipe.classes()) names.push_back(json::str(c));
+  for (const auto& f : files) files_json.push_back(json::str(f));
+  for (double v : r.recognition.probabilities) probs.push_back(json::num(v, 17));
+  const bool ok = r.recognized();
+  const int best = ok ? r.recognition.best : -1;
+  return "{\"status\": " + json::str(toString(r.status)) +
+         ", \"classes\": " + json::list(names) + ", \"target\": " +
+         json::vec(t.point.cast<float>()) + ", \"roi_radius\": " +
+         json::num(r.roi_radius, 4) + ", \"files\": " + json::list(files_json) +
+         ", \"frames\": " + frameRows(r) +
+         ", \"predicted\": " + (ok ? json::str(pipe.classes()[best]) : "null") +
+         ", \"probability\": " + (ok ? json::num(r.recognition.probabilities[best], 17) : "0") +
+         ", \"probabilities\": " + (ok ? json::list(probs) : "[]") +
+         ", \"n_points\": " + std::to_string(r.n_points) +
+         ", \"n_returns\": " + std::to_string(r.n_returns) +
+         ", \"n_keypoints\": " + std::to_string(r.recognition.n_keypoints) +
+         ", \"frames_used\": " + std::to_string(r.frames_used) +
+         ", \"centroid\": " + (r.cloud ? json::vec(r.centroid) : "null") +
+         ", \"message\": " + json::str(r.message) + ", \"ms\": " + json::num(r.ms, 5) + "}";
+}
+
+std::string errorJson(const std::string& why) {
+  return "{\"status\": \"error\", \"error\": " + json::str(why) + "}";
+}
+
+int serve(const NearPipeline& pipe) {
   std::string line;
   while (std::getline(std::cin, line) && !line.empty()) {
     std::stringstream ss(line);
-    std::string roi_text, f;
+    std::string target_text, f, why;
     std::vector<std::string> files;
-    ss >> roi_text;
+    ss >> target_text;
     while (ss >> f) files.push_back(f);
-    Roi roi;
+    Target t;
     std::string out;
-    if (!parseRoi(roi_text, &roi)) {
-      out = "{\"error\": " + json::str("bad ROI '" + roi_text + "': need X,Y,Z,R with R > 0") + "}";
+    if (!parseTarget(target_text, &t, &why)) {
+      out = errorJson(why);
     } else {
       try {
-        out = classify(rec, roi, files);
+        out = answer(pipe, t, files);
       } catch (const std::exception& e) {
-        out = "{\"error\": " + json::str(e.what()) + "}";
+        out = errorJson(e.what());
       }
     }
     std::cout << out << "\n" << std::flush;
@@ -168,13 +150,41 @@ int serve(const Recognizer& rec) {
   return 0;
 }
 
+[[noreturn]] void fail(const std::string& what) {
+  std::cerr << "sos_near_classify: " << what << "\n";
+  std::exit(1);
+}
+
+// The model with the parameters of `params_file` (the package config when empty); exits 1
+// with one sentence naming the file when either cannot be read.
+NearPipeline load(const std::string& model_dir, std::string params_file, int threads) {
+  NearParams params;
+  try {
+    if (params_file.empty()) params_file = sos::packageConfig("sos_cpp", "near_recognizer.yaml");
+    params = readNearParams(sos::YamlParams(params_file));
+  } catch (const sos::ParamError& e) {
+    fail(e.what());
+  }
+  try {
+    Recognizer rec = Recognizer::load(model_dir);
+    if (threads > 0) {
+      FeatureParams fp = rec.featureParams();
+      fp.threads = threads;
+      rec = Recognizer(fp, rec.vocabulary(), rec.classifier());
+    }
+    return NearPipeline(params, rec);
+  } catch (const std::exception& e) {
+    fail("cannot load the model " + model_dir + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string model_dir, json_out;
+  std::string model_dir, json_out, params_file, why;
   std::vector<std::string> files;
-  Roi roi;
-  bool have_roi = false, serve_mode = false;
+  Target target;
+  bool have_target = false, serve_mode = false;
   int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -191,11 +201,13 @@ int main(int argc, char** argv) {
       const std::string v = argv[++i];
       if (a == "--model") {
         model_dir = v;
+      } else if (a == "--params") {
+        params_file = v;
       } else if (a == "--json") {
         json_out = v;
-      } else if (a == "--roi") {
-        if (!parseRoi(v, &roi)) return usage("--roi needs four finite numbers X,Y,Z,R with R > 0");
-        have_roi = true;
+      } else if (a == "--target" || a == "--roi") {
+        if (!parseTarget(v, &target, &why)) return usage(why);
+        have_target = true;
       } else if (a == "--threads") {
         char* end = nullptr;
         const long n = std::strtol(v.c_str(), &end, 10);
@@ -209,42 +221,23 @@ int main(int argc, char** argv) {
     }
   }
   if (model_dir.empty()) return usage("--model is required");
-  if (!serve_mode && !have_roi) return usage("--roi is required");
+  if (!serve_mode && !have_target) return usage("--target is required");
   if (!serve_mode && files.empty()) return usage("give at least one PCD frame");
 
-  Recognizer rec = [&]() {
-    try {
-      return Recognizer::load(model_dir);
-    } catch (const std::exception& e) {  // ModelError, or OpenCV's parser on a corrupt file
-      std::string what = e.what();
-      const size_t nl = what.find('\n');
-      std::cerr << "sos_near_classify: cannot load the model " << model_dir << ": "
-                << what.substr(0, nl) << "\n";
-      std::exit(1);
-    }
-  }();
-  if (threads > 0) {
-    FeatureParams fp = rec.featureParams();
-    fp.threads = threads;
-    rec = Recognizer(fp, rec.vocabulary(), rec.classifier());
-  }
+  const NearPipeline pipe = load(model_dir, params_file, threads);
   // PCL's info lines go to stdout, where the answers are: keep warnings (stderr) and above
   pcl::console::setVerbosityLevel(pcl::console::L_WARN);
-  if (serve_mode) return serve(rec);
+  if (serve_mode) return serve(pipe);
   std::string out;
   try {
-    out = classify(rec, roi, files) + "\n";
+    out = answer(pipe, target, files) + "\n";
   } catch (const std::exception& e) {
-    std::cerr << "sos_near_classify: " << e.what() << "\n";
-    return 1;
+    fail(e.what());
   }
   std::cout << out;
   if (!json_out.empty()) {
     std::ofstream f(json_out);
-    if (!(f << out)) {
-      std::cerr << "sos_near_classify: cannot write " << json_out << "\n";
-      return 1;
-    }
+    if (!(f << out)) fail("cannot write " + json_out);
   }
   return 0;
 }

@@ -1,6 +1,8 @@
-"""The mission's near-recognition port on the C++ recognizer (sos_near_classify --serve) with
-the committed model; scenes rendered by the simulator. Skips when the tool is not built."""
+"""The mission's near-recognition port on the C++ recognizer (sos_near_classify --serve: the
+near_recognizer node's NearPipeline and parameters) with the committed model; scenes rendered by
+the simulator. Skips when the tool is not built."""
 import math
+import subprocess
 
 import numpy as np
 import pytest
@@ -23,14 +25,20 @@ def port():
     p.close()
 
 
-def views(cls, shots):
+def renders(cls, shots):
     from sos_py.sim.world import render_object_view
-    return [(f, f.T_world_optical) for f in (render_object_view(cls, d, az) for d, az in shots)]
+    return [render_object_view(cls, d, az) for d, az in shots]
+
+
+def views(cls, shots):
+    """[(cloud, rgb, T_map_sensor)]: what SimPorts gives the port."""
+    return [(f.cloud(), f.rgb, f.T_world_optical) for f in renders(cls, shots)]
 
 
 @pytest.mark.parametrize("cls", ["cup", "tool_pack"])
 def test_approach_frames_recognised_with_an_offset_position(port, cls):
-    frames = views(cls, [(1.1, 40.0), (1.0, 45.0), (0.9, 50.0)])
+    shots = renders(cls, [(1.1, 40.0), (1.0, 45.0), (0.9, 50.0)])
+    frames = [(f.cloud(), f.rgb, f.T_world_optical) for f in shots]
     # the far position is off by ~25 cm: the nearest cluster is still the object
     rec = port.recognize(frames, (0.2, -0.15))
     assert rec.label == cls, rec
@@ -39,18 +47,40 @@ def test_approach_frames_recognised_with_an_offset_position(port, cls):
     assert abs(sum(rec.probabilities.values()) - 1.0) < 1e-3
     assert rec.frames == 3 and rec.n_points > 100
     assert math.hypot(*rec.xy) < 0.1          # the cluster's centroid, map frame, not the ROI
+    assert rec.status == "recognized" and not rec.failed
+    # the old frame form (sim Frame, T) still works and says the same
+    assert port.recognize([(f, f.T_world_optical) for f in shots], (0.2, -0.15)) == rec
 
 
 def test_nothing_near_the_position_is_none_with_a_message(port):
-    (f, T), = views("cup", [(1.5, 0.0)])
+    (cloud, rgb, T), = views("cup", [(1.5, 0.0)])
     cam = T[:3, 3]
     d = -cam[:2] / np.linalg.norm(cam[:2])
     side = np.array([-d[1], d[0]]) * 0.65            # floor in view, 65 cm beside the cup
-    rec = port.recognize([(f, T)], tuple(side))
+    rec = port.recognize([(cloud, rgb, T)], tuple(side))
     assert rec.label is None and rec.probability == 0.0 and rec.xy is None
-    assert "no object" in rec.message
-    rec = port.recognize([(f, T)], (5.0, 5.0))      # out of view
+    assert "no object" in rec.message and rec.status == "no_object" and rec.n_points == 0
+    rec = port.recognize([(cloud, rgb, T)], (5.0, 5.0))      # out of view
     assert rec.label is None and "no depth" in rec.message and rec.n_points == 0
+    assert rec.status == "no_depth" and not rec.failed
+
+
+def test_a_blind_camera_could_not_look_and_a_blind_frame_is_skipped(port):
+    (cloud, rgb, T), = views("cup", [(1.2, 30.0)])
+    nan = np.full_like(cloud, np.nan)
+    rec = port.recognize([(nan, rgb, T)], (0.0, 0.0))
+    assert rec.status == "could_not_look" and rec.failed and "NaN" in rec.message
+    rec = port.recognize([(nan, rgb, T), (cloud, rgb, T)], (0.0, 0.0))
+    assert rec.label == "cup" and rec.frames == 1
+
+
+def test_bad_parameters_stop_the_tool_naming_the_key(tmp_path):
+    _tool_or_skip()
+    from sos_py.mission.nearport import NearPort, NearPortError
+    bad = tmp_path / "near.yaml"
+    bad.write_text("roi_radius: 100   # m\n")
+    with pytest.raises(NearPortError, match="roi_radius = 100 is outside its range 0.05 - 1"):
+        NearPort(params=bad)
 
 
 def test_missing_and_corrupt_model_are_one_sentence(tmp_path):
@@ -60,5 +90,29 @@ def test_missing_and_corrupt_model_are_one_sentence(tmp_path):
         NearPort(tmp_path / "none")
     (tmp_path / "vocabulary.yaml").write_text("garbage: [\n")
     (tmp_path / "classifier.yaml").write_text("%YAML:1.0\n")
-    with pytest.raises(NearPortError, match="cannot load the model"):
+    with pytest.raises(NearPortError, match=f"cannot load the model {tmp_path}: .*vocabulary.yaml"):
         NearPort(tmp_path)
+
+
+@pytest.mark.parametrize("vocabulary, classifier, named", [
+    (None, None, "vocabulary.yaml"),                        # an empty folder
+    ("garbage: [\n", None, "vocabulary.yaml"),               # corrupt
+    ("copy", None, "classifier.yaml"),                      # half a model
+    ("copy", "%YAML:1.0\nformat: other\n", "classifier.yaml"),
+])
+def test_the_tool_names_the_model_file_it_cannot_read(tmp_path, vocabulary, classifier, named):
+    """An empty or corrupt model folder: exit 1, one line naming the folder and the file."""
+    _tool_or_skip()
+    from sos_py.mission.nearport import default_model
+    from sos_py.near.tools import tool_path
+    if vocabulary == "copy":
+        (tmp_path / "vocabulary.yaml").write_text((default_model() / "vocabulary.yaml").read_text())
+    elif vocabulary is not None:
+        (tmp_path / "vocabulary.yaml").write_text(vocabulary)
+    if classifier is not None:
+        (tmp_path / "classifier.yaml").write_text(classifier)
+    r = subprocess.run([str(tool_path("sos_near_classify")), "--model", str(tmp_path), "--serve"],
+                       input="", capture_output=True, text=True)
+    assert r.returncode == 1
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"{tmp_path}/{named}" in lines[0], r.stderr

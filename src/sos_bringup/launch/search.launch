@@ -47,9 +47,9 @@
   </node>
 
   <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">
+    <!-- the parameters sos_near_classify (the lockstep missions' recognizer) reads too -->
+    <rosparam command="load" file="$(find sos_cpp)/config/near_recognizer.yaml"/>
     <param name="model_dir" value="$(arg near_model)"/>
-    <!-- far positions are 20-40 cm off: the same ROI as the lockstep missions (mission/nearport.py) -->
-    <param name="roi_radius" value="0.45"/>
     <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
   </node>
 

@@ -41,20 +41,33 @@ Recognizer::Recognizer(const FeatureParams& features, const Vocabulary& vocabula
     : features_(features), vocabulary_(vocabulary), classifier_(classifier) {}
 
 Recognizer Recognizer::load(const std::string& dir) {
-  Provenance vprov, cprov;
-  Vocabulary v = Vocabulary::load(dir + "/vocabulary.yaml", &vprov);
-  std::string checksum;
-  Classifier c = Classifier::load(dir + "/classifier.yaml", &cprov, &checksum);
-  if (checksum != v.checksum()) {
-    throw ModelError(dir + ": classifier.yaml was trained on another vocabulary");
+  const std::string vpath = dir + "/vocabulary.yaml", cpath = dir + "/classifier.yaml";
+  std::string reading = vpath;
+  try {
+    Provenance vprov, cprov;
+    Vocabulary v = Vocabulary::load(vpath, &vprov);
+    FeatureParams fp;
+    try {
+      fp = featureParamsFrom(vprov);
+    } catch (const ModelError& e) {
+      throw ModelError(vpath + ": " + e.what());
+    }
+    if (v.dim() != descriptorSize(fp.descriptor)) {
+      throw ModelError(vpath + ": vocabulary width does not match " + toString(fp.descriptor));
+    }
+    reading = cpath;
+    std::string checksum;
+    Classifier c = Classifier::load(cpath, &cprov, &checksum);
+    if (checksum != v.checksum()) {
+      throw ModelError(cpath + " was trained on another vocabulary than " + vpath);
+    }
+    Recognizer r(fp, v, c);
+    r.provenance_ = cprov;
+    return r;
+  } catch (const cv::Exception& e) {  // OpenCV's parser on a corrupt file: its first line
+    const std::string what = e.what();
+    throw ModelError(reading + " is corrupt: " + what.substr(0, what.find('\n')));
   }
-  FeatureParams fp = featureParamsFrom(vprov);
-  if (v.dim() != descriptorSize(fp.descriptor)) {
-    throw ModelError(dir + ": vocabulary width does not match " + toString(fp.descriptor));
-  }
-  Recognizer r(fp, v, c);
-  r.provenance_ = cprov;
-  return r;
 }
 
 void Recognizer::save(const std::string& dir, const Provenance& provenance) const {

@@ -55,6 +55,8 @@ class Recognition:
     message: str = ""
     failed: bool = False             # the recognizer could not run (no model, no cloud, no tf):
                                      # no evidence about the object either way
+    status: str = ""                 # sos_py.near.answer: recognized, no_object, no_depth,
+                                     # could_not_look, error ("" = not from the near recognizer)
 
 
 @dataclass

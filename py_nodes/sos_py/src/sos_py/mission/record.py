@@ -159,11 +159,11 @@ class BagRecorder:
         m = RecognitionResult()
         m.header.stamp, m.header.frame_id = _stamp(t), "odom"
         m.object_id, m.success = max(0, int(oid)), rec.label is not None
-        m.error = rec.message
+        m.status, m.error = rec.status, rec.message
         p = rec.xy or xy
         m.position.x, m.position.y = float(p[0]), float(p[1])
-        top = sorted(rec.probabilities.items(), key=lambda kv: -kv[1])[:5]
-        m.classes, m.probabilities = [k for k, _ in top], [float(v) for _, v in top]
+        m.classes = list(rec.probabilities)       # every model class, as the node answers
+        m.probabilities = [float(v) for v in rec.probabilities.values()]
         m.best_class, m.confidence = rec.label or "", float(rec.probability)
         m.n_points, m.n_frames = int(rec.n_points), int(rec.frames)
         self.write("/recognitions", m, t)

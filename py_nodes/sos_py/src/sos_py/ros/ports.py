@@ -22,9 +22,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 from sos_msgs.msg import CvopGrid, ExistenceBeliefArray, FloorObjectArray, GroundTruthObjectArray, SearchPlan
 from sos_msgs.msg import ViewpointArray
 from sos_msgs.srv import Recognize, RecognizeRequest
+from std_srvs.srv import Trigger
 from sos_py.common.transforms import quat_of_yaw, yaw_of
 from sos_py.mission.model import NavOutcome, Recognition, blob_from
 from sos_py.mission.record import build_msgs
+from sos_py.near.answer import ERROR, recognition
 from sos_py.nav.grid import Grid
 
 from .lockstep import Inputs
@@ -207,29 +209,35 @@ class RosPorts:
         return NavOutcome(False, "shutdown")
 
     def capture(self) -> None:
+        """The near recognizer stores its newest cloud as an approach frame
+        (``near_recognizer/capture``): the frames the next recognition registers."""
         self._frames = getattr(self, "_frames", 0) + 1
+        try:
+            rospy.wait_for_service("near_recognizer/capture", timeout=min(2.0, self.rec_timeout))
+            res = rospy.ServiceProxy("near_recognizer/capture", Trigger)()
+        except (rospy.ROSException, rospy.ServiceException) as e:
+            rospy.logwarn("executive: no approach frame captured: %s", e)
+            return
+        if not res.success:
+            rospy.logwarn("executive: %s", res.message)
 
     def recognize(self, object_id, xy, queries) -> Recognition:
         req = RecognizeRequest()
         req.target = PointStamped()
         req.target.header.frame_id, req.target.header.stamp = self.map_frame, rospy.Time.now()
         req.target.point.x, req.target.point.y = float(xy[0]), float(xy[1])
-        # every known class, not just the queries left: the node normalises over the classes
-        # asked, so with one query left anything would score p = 1
-        req.queries = list(self.known) or list(queries)
+        req.queries = list(queries)   # the answer's best class is over every model class anyway
+        # the captured approach frames when there are any, else this many buffered ones
         req.n_frames = int(getattr(self, "_frames", 0) or 0)
         self._frames = 0
         try:
             rospy.wait_for_service("recognize", timeout=self.rec_timeout)
             res = rospy.ServiceProxy("recognize", Recognize)(req).result
         except (rospy.ROSException, rospy.ServiceException) as e:
-            return Recognition(None, 0.0, message=f"recognize service: {e}", failed=True)
-        if not res.success:
-            nothing = res.error.startswith("no object within")
-            return Recognition(None, 0.0, message=res.error, n_points=int(res.n_points), failed=not nothing)
-        probs = dict(zip(res.classes, map(float, res.probabilities)))
-        return Recognition(res.best_class or None, float(res.confidence), probs, int(res.n_points),
-                           int(res.n_frames), (res.position.x, res.position.y))
+            return Recognition(None, 0.0, message=f"recognize service: {e}", failed=True, status=ERROR)
+        pos = (res.position.x, res.position.y) if res.n_points else None
+        return recognition(res.status or ERROR, res.classes, res.probabilities, res.n_points, res.n_returns,
+                           res.n_frames, len(res.frame_status) or 1, pos, res.error)
 
     def truth(self):
         if self._truth_sub is None:   # only an oracle mission ever subscribes to ground truth
