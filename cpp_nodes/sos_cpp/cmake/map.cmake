@@ -15,7 +15,7 @@ target_link_libraries(sos_map ${OCTOMAP_LIBRARIES})
 set_target_properties(sos_map PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(octomap_mapper_tool ${SOS_MAP_DIR}/nodes/octomap_mapper_tool.cpp)
-target_link_libraries(octomap_mapper_tool sos_map)
+target_link_libraries(octomap_mapper_tool sos_map sos_params)
 
 # nav_msgs and std_srvs are catkin components of the package (PKG_DEPS in CMakeLists.txt).
 add_library(sos_octomap_mapper_node ${SOS_MAP_DIR}/nodes/octomap_mapper_node.cpp)
@@ -28,9 +28,11 @@ target_include_directories(octomap_mapper SYSTEM PRIVATE ${SOS_MAP_NODE_INCLUDES
 target_link_libraries(octomap_mapper sos_octomap_mapper_node)
 
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(test_sos_map ${SOS_MAP_DIR}/test/map/test_octo_map.cpp)
+  catkin_add_gtest(test_sos_map ${SOS_MAP_DIR}/test/map/test_octo_map.cpp
+    ${SOS_MAP_DIR}/test/map/test_mapper.cpp)
   if(TARGET test_sos_map)
-    target_link_libraries(test_sos_map sos_map)
+    target_link_libraries(test_sos_map sos_map sos_params)
+    target_compile_definitions(test_sos_map PRIVATE SOS_CONFIG_DIR="${SOS_MAP_DIR}/config")
   endif()
 endif()
 

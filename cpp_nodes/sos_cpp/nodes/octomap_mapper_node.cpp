@@ -10,18 +10,16 @@
 #include <tf2/LinearMath/Transform.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <tf2_eigen/tf2_eigen.h>
+
+#include "sos_cpp/ros_params.h"
 #include "sos_cpp/tf_wait.h"
 
 namespace sos_cpp {
 
 namespace {
 
-template <typename T>
-T param(const ros::NodeHandle& nh, const std::string& name, const T& fallback) {
-  T v;
-  nh.param<T>(name, v, fallback);
-  return v;
-}
+const std::vector<std::string> kNodeNames = {"frame_id", "base_frame", "tf_timeout", "publish_period"};
 
 bool hasXyz(const sensor_msgs::PointCloud2& c, std::string* why) {
   int found = 0;
@@ -37,6 +35,10 @@ bool hasXyz(const sensor_msgs::PointCloud2& c, std::string* why) {
     *why = "cloud lacks x, y, z fields";
     return false;
   }
+  if (c.data.size() < static_cast<size_t>(c.row_step) * c.height) {
+    *why = "cloud is truncated (data shorter than row_step x height)";
+    return false;
+  }
   return true;
 }
 
@@ -45,88 +47,86 @@ bool hasXyz(const sensor_msgs::PointCloud2& c, std::string* why) {
 OctomapMapperNode::OctomapMapperNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
   readParameters();
-  map_.reset(new map::OctoMap(params_));
+  map_.reset(new map::Mapper(params_));
   map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("occupied_cells", 1, true);
   cloud_sub_ = nh_.subscribe("cloud_in", 2, &OctomapMapperNode::cloudCallback, this);
   reset_srv_ = pnh_.advertiseService("reset", &OctomapMapperNode::reset, this);
   save_srv_ = pnh_.advertiseService("save", &OctomapMapperNode::save, this);
-  ROS_INFO("octomap_mapper: %.3f m voxels, max range %.1f m, map frame '%s'", params_.resolution,
-           params_.max_range, frame_id_.c_str());
+  ROS_INFO("octomap_mapper: %.3f m voxels, max range %.1f m, map frame '%s', a cloud every %.2f m "
+           "or %.2f rad of '%s'", params_.map.resolution, params_.map.max_range, frame_id_.c_str(),
+           params_.min_translation, params_.min_rotation, base_frame_.c_str());
 }
 
 void OctomapMapperNode::readParameters() {
-  frame_id_ = param<std::string>(pnh_, "frame_id", "map");
-  params_.resolution = param(pnh_, "resolution", params_.resolution);
-  params_.max_range = param(pnh_, "sensor_model/max_range", params_.max_range);
-  params_.prob_hit = param(pnh_, "sensor_model/hit", params_.prob_hit);
-  params_.prob_miss = param(pnh_, "sensor_model/miss", params_.prob_miss);
-  params_.clamp_min = param(pnh_, "sensor_model/min", params_.clamp_min);
-  params_.clamp_max = param(pnh_, "sensor_model/max", params_.clamp_max);
-  params_.floor_max_z = param(pnh_, "floor/max_z", params_.floor_max_z);
-  params_.obstacle_min_z = param(pnh_, "projection/obstacle_min_z", params_.obstacle_min_z);
-  params_.obstacle_max_z = param(pnh_, "projection/obstacle_max_z", params_.obstacle_max_z);
-  params_.free_max_z = param(pnh_, "projection/free_max_z", params_.free_max_z);
-  tf_timeout_ = param(pnh_, "tf_timeout", tf_timeout_);
-  publish_period_ = param(pnh_, "publish_period", publish_period_);
-  point_stride_ = param(pnh_, "point_stride", point_stride_);
-  std::vector<double> b = param(pnh_, "projection/bounds", std::vector<double>());
-  if (!b.empty() && b.size() != 4)
-    throw std::runtime_error("parameter ~projection/bounds must be [min_x, min_y, max_x, max_y]");
-  for (size_t k = 0; k < b.size(); ++k) bounds_[k] = b[k];
-  if (point_stride_ < 1) throw std::runtime_error("parameter ~point_stride must be >= 1");
-  if (tf_timeout_ < 0) throw std::runtime_error("parameter ~tf_timeout must be >= 0 s");
-  const std::string err = map::validate(params_);
-  if (!err.empty()) throw std::runtime_error("invalid parameters: " + err);
+  const sos::RosParams r(pnh_);
+  frame_id_ = "map";
+  base_frame_ = "base_footprint";
+  r.get("frame_id", &frame_id_);
+  r.get("base_frame", &base_frame_);
+  if (frame_id_.empty()) throw sos::ParamError("parameter ~frame_id is empty");
+  sos::params::number(r, "tf_timeout", &tf_timeout_, 0.0, 10.0, "s");
+  sos::params::number(r, "publish_period", &publish_period_, 0.0, 60.0, "s");
+  params_ = map::readMapperParams(r);
+  std::vector<std::string> known = kNodeNames;
+  for (const auto& n : map::mapperParamNames()) known.push_back(n);
+  const auto extra = sos::params::unknown(r, known);
+  if (!extra.empty()) {
+    throw sos::ParamError("unknown parameter ~" + extra.front() +
+                          " (config/octomap_mapper.yaml lists the parameters)");
+  }
 }
 
-bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std::string* message) {
+bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std::string* message,
+                                     bool* inserted) {
+  *inserted = false;
   if (!hasXyz(cloud, message)) return false;
-  geometry_msgs::TransformStamped tf;
+  Eigen::Isometry3d sensor, base;
+  const std::string* looking = &cloud.header.frame_id;
   try {
-    tf = tf_buffer_.lookupTransform(frame_id_, cloud.header.frame_id, cloud.header.stamp,
-                                    sos::tfWait(cloud.header.stamp, tf_timeout_));
+    const ros::Duration wait = sos::tfWait(cloud.header.stamp, tf_timeout_);
+    sensor = tf2::transformToEigen(
+        tf_buffer_.lookupTransform(frame_id_, cloud.header.frame_id, cloud.header.stamp, wait));
+    looking = &base_frame_;
+    if (!base_frame_.empty()) {
+      base = tf2::transformToEigen(
+          tf_buffer_.lookupTransform(frame_id_, base_frame_, cloud.header.stamp, wait));
+    }
   } catch (const tf2::TransformException& e) {
     char within[32];
     std::snprintf(within, sizeof within, "%.2f", tf_timeout_);
-    *message = "no transform from cloud frame '" + cloud.header.frame_id + "' to '" + frame_id_ +
-               "' within " + within + " s: " + e.what();
+    *message = std::string(looking == &base_frame_ ? "no transform from base frame '"
+                                                   : "no transform from cloud frame '") +
+               *looking + "' to '" + frame_id_ + "' within " + within + " s: " + e.what();
     return false;
   }
-  const auto& q = tf.transform.rotation;
-  const auto& t = tf.transform.translation;
-  const tf2::Transform T(tf2::Quaternion(q.x, q.y, q.z, q.w), tf2::Vector3(t.x, t.y, t.z));
+  const Eigen::Isometry3d* base_pose = base_frame_.empty() ? nullptr : &base;
+  if (!map_->wants(base_pose ? base : sensor)) return true;  // the base has not moved enough
   const size_t n = static_cast<size_t>(cloud.width) * cloud.height;
-  std::vector<map::Point3> pts;
-  pts.reserve(n / point_stride_ + 1);
+  std::vector<map::Point3> pts(n);
   sensor_msgs::PointCloud2ConstIterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z");
-  size_t nan = 0;
+  size_t finite = 0;
   for (size_t k = 0; k < n; ++k, ++x, ++y, ++z) {
-    if (k % point_stride_) continue;
-    if (!std::isfinite(*x) || !std::isfinite(*y) || !std::isfinite(*z)) {
-      ++nan;  // Kinect marks missing depth with NaN: not an error
-      continue;
-    }
-    const tf2::Vector3 w = T * tf2::Vector3(*x, *y, *z);
-    pts.push_back({static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z())});
+    pts[k] = {*x, *y, *z};
+    finite += std::isfinite(*x) && std::isfinite(*y) && std::isfinite(*z);
   }
-  if (pts.empty()) {
-    *message = "cloud has no finite points (" + std::to_string(nan) + " of the " +
-               std::to_string(n / point_stride_ + (n % point_stride_ ? 1 : 0)) + " points read are NaN/inf)";
+  if (finite == 0) {
+    *message = "cloud has no finite points (all " + std::to_string(n) + " are NaN/inf)";
     return false;
   }
   const ros::WallTime t0 = ros::WallTime::now();
-  const map::InsertStats st =
-      map_->insert(pts, {static_cast<float>(t.x), static_cast<float>(t.y), static_cast<float>(t.z)});
-  ++clouds_;
-  ROS_DEBUG("octomap_mapper: cloud %zu: %zu points (%zu floor, %zu beyond range) in %.1f ms", clouds_,
-            st.points_in, st.points_floor, st.points_clipped, (ros::WallTime::now() - t0).toSec() * 1e3);
+  const map::MapperInsert r = map_->insert(pts, cloud.width, cloud.height, sensor, base_pose);
+  *inserted = r.inserted;
+  ROS_DEBUG("octomap_mapper: cloud %zu: %zu points (%zu floor, %zu beyond range) in %.1f ms",
+            map_->clouds(), r.stats.points_in, r.stats.points_floor, r.stats.points_clipped,
+            (ros::WallTime::now() - t0).toSec() * 1e3);
   return true;
 }
 
 void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
   std::string why;
-  if (!processCloud(*msg, &why)) {
+  bool inserted = false;
+  if (!processCloud(*msg, &why, &inserted)) {
     // Throttled per kind of problem, so that one bad input does not hide another.
     const std::string kind = why.substr(0, why.find(' ', why.find(' ') + 1));
     const ros::WallTime now = ros::WallTime::now();
@@ -137,14 +137,16 @@ void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& ms
     }
     return;
   }
-  if ((ros::Time::now() - last_publish_).toSec() >= publish_period_ || last_publish_.isZero() ||
-      ros::Time::now() < last_publish_)
+  if (!inserted) return;
+  // publish_period 0: after every inserted cloud (a lockstep run needs the map of this cloud)
+  if (publish_period_ <= 0 || last_publish_.isZero() || ros::Time::now() < last_publish_ ||
+      (ros::Time::now() - last_publish_).toSec() >= publish_period_)
     publish(msg->header.stamp);
 }
 
 void OctomapMapperNode::publish(const ros::Time& stamp) {
   last_publish_ = ros::Time::now();
-  const map::Grid2D g = map_->project(bounds_[0], bounds_[1], bounds_[2], bounds_[3]);
+  const map::Grid2D g = map_->grid();
   nav_msgs::OccupancyGrid grid;
   grid.header.frame_id = frame_id_;
   grid.header.stamp = stamp;
@@ -166,9 +168,9 @@ void OctomapMapperNode::publish(const ros::Time& stamp) {
   m.type = visualization_msgs::Marker::CUBE_LIST;
   m.action = visualization_msgs::Marker::ADD;
   m.pose.orientation.w = 1.0;
-  m.scale.x = m.scale.y = m.scale.z = params_.resolution;
+  m.scale.x = m.scale.y = m.scale.z = params_.map.resolution;
   m.color.r = 0.2f, m.color.g = 0.4f, m.color.b = 1.0f, m.color.a = 0.8f;
-  for (const auto& v : map_->occupiedVoxels(-1e9, 1e9)) {
+  for (const auto& v : map_->octomap().occupiedVoxels(-1e9, 1e9)) {
     geometry_msgs::Point p;
     p.x = v.x, p.y = v.y, p.z = v.z;
     m.points.push_back(p);
@@ -189,7 +191,7 @@ bool OctomapMapperNode::save(sos_msgs::SaveMap::Request& req, sos_msgs::SaveMap:
     res.success = false;
     res.message = "empty path";
   } else {
-    res.success = map_->save(req.path, &res.message);
+    res.success = map_->octomap().save(req.path, &res.message);
   }
   if (!res.success) ROS_WARN("octomap_mapper: save failed: %s", res.message.c_str());
   return true;  // the failure is in the response, not a broken call

@@ -1,5 +1,6 @@
-// Thin roscpp adapter around sos_cpp::map::OctoMap: converts clouds and tf, publishes the
-// projected grid and occupied-voxel markers, serves reset and save.
+// Thin roscpp adapter around sos_cpp::map::Mapper (the insertion path octomap_mapper_tool's serve
+// mode runs for the lockstep missions): converts clouds and tf, publishes the projected grid and
+// occupied-voxel markers, serves reset and save.
 #pragma once
 
 #include <map>
@@ -14,7 +15,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
-#include "sos_cpp/map/octo_map.h"
+#include "sos_cpp/map/mapper.h"
 
 namespace sos_cpp {
 
@@ -23,8 +24,9 @@ class OctomapMapperNode {
   // Throws std::runtime_error naming the parameter when the parameters are invalid.
   OctomapMapperNode(ros::NodeHandle nh, ros::NodeHandle pnh);
 
-  // Exposed for tests: returns false with a message when the cloud could not be used.
-  bool processCloud(const sensor_msgs::PointCloud2& cloud, std::string* message);
+  // Exposed for tests: returns false with a message when the cloud could not be used;
+  // `inserted` says whether the insertion gate let it into the map.
+  bool processCloud(const sensor_msgs::PointCloud2& cloud, std::string* message, bool* inserted);
 
  private:
   void readParameters();
@@ -34,20 +36,17 @@ class OctomapMapperNode {
   bool save(sos_msgs::SaveMap::Request& req, sos_msgs::SaveMap::Response& res);
 
   ros::NodeHandle nh_, pnh_;
-  map::MapParams params_;
-  std::string frame_id_;
+  map::MapperParams params_;
+  std::string frame_id_, base_frame_;
   double tf_timeout_ = 0.3;
   double publish_period_ = 1.0;
-  double bounds_[4] = {0, 0, 0, 0};
-  int point_stride_ = 1;
-  std::unique_ptr<map::OctoMap> map_;
+  std::unique_ptr<map::Mapper> map_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Subscriber cloud_sub_;
   ros::Publisher map_pub_, marker_pub_;
   ros::ServiceServer reset_srv_, save_srv_;
   ros::Time last_publish_;
-  size_t clouds_ = 0;
   std::map<std::string, ros::WallTime> last_warning_;
 };
 

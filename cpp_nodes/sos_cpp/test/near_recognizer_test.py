@@ -336,6 +336,32 @@ class NearRecognizerTest(unittest.TestCase):
         r = self.ask()
         self.assertEqual(r.result.n_frames, 1)
 
+    def test_bad_configuration(self):
+        """A parameter out of its range stops the node at start, naming it; a model that cannot
+        be loaded is an ERROR at start and an error answer naming the file on every request."""
+        node = find_node("sos_cpp", "near_recognizer")[0]
+        r = subprocess.run([node, "__name:=near_bad_roi", "_roi_radius:=100.0"], capture_output=True,
+                           text=True, timeout=30)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("~roi_radius = 100 is outside its range 0.05 - 1 m", r.stdout + r.stderr)
+        empty = tempfile.mkdtemp(prefix="near_model_")
+        proc = subprocess.Popen([node, "__name:=near_bad_model", f"_model_dir:={empty}",
+                                 "recognize:=bad_model/recognize"], stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        try:
+            rospy.wait_for_service("bad_model/recognize", timeout=30.0)
+            for _ in range(2):
+                req = RecognizeRequest()
+                req.target.header.frame_id = "odom"
+                res = rospy.ServiceProxy("bad_model/recognize", Recognize)(req).result
+                self.assertEqual(res.status, Result.STATUS_ERROR)
+                self.assertIn(f"{empty}/vocabulary.yaml", res.error)
+        finally:
+            proc.terminate()
+            out = proc.communicate(timeout=30)[0]
+        self.assertIn("ERROR", out)
+        self.assertIn(f"{empty}/vocabulary.yaml", out)
+
     def check_mug(self):
         # the real Kinect frame of a mug on a table: the mug is one cluster, as the tool says
         if not os.path.exists(MUG_PCD):

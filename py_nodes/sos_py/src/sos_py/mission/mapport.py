@@ -1,11 +1,17 @@
 """The mission's map on the OctoMap tool (sos_cpp ``octomap_mapper_tool serve``, driven through
-a pipe by ``sos_py.nav.maptool``): the same OctoMap code and 2-D projection the ROS node
-``octomap_mapper`` runs, offered with what ``SimPorts`` needs of a mapper:
-``insert(cloud_opt, T_map_optical)``, ``mark_free_disc(x, y, r)`` and ``grid()``.
+a pipe by ``sos_py.nav.maptool``): the ``octomap_mapper`` node's insertion path
+(sos_cpp::map::Mapper) and parameters (``config/octomap_mapper.yaml``), offered as what a
+lockstep port needs of a mapper. No map logic here:
 
-Clouds are inserted every ``stride``-th row and column (default 2: a quarter of the VGA points),
-which keeps lockstep missions fast; the 5 cm voxels are still hit by several rays each at the
-ranges that matter (measured in the module README)."""
+* ``wants(T_map_sensor, T_map_base)``: would a cloud taken now be inserted? (the insertion gate:
+  the base moved 0.3 m or turned 0.35 rad since the last inserted cloud) -- ask before rendering;
+* ``insert(cloud_sensor, T_map_sensor, T_map_base)``: a sensor-frame cloud through the gate, every
+  2nd row and column, into the map frame, and the robot's footprint marked free (0.3 m at the
+  first cloud, 0.2 m at each);
+* ``grid()``: the projection with the footprint cells free.
+
+``insert(cloud, T)`` without a base pose and ``mark_free_disc`` are the former interface (no
+gate, footprint marked by the caller), kept until SimPorts calls the one above."""
 from __future__ import annotations
 
 import time
@@ -13,7 +19,7 @@ import weakref
 
 import numpy as np
 
-from sos_py.nav.grid import FREE, UNKNOWN, Grid
+from sos_py.nav.grid import Grid
 
 from .simports import PortError
 
@@ -32,64 +38,61 @@ def _close(server):
 class MapPort:
     """An OctoMap kept alive in one ``octomap_mapper_tool serve`` process per mission.
 
-    ``mark_free_disc`` is kept on the Python side (a mask over the tool's fixed grid geometry):
-    unknown cells under the robot's footprint are free, as ``Grid.with_free_disc`` says; a cell
-    the map holds as occupied stays occupied."""
+    ``bounds`` (x0, y0, x1, y1) fix the grid; other arguments override the parameter file
+    (``params``, default the sos_cpp package's config/octomap_mapper.yaml) when given."""
 
-    def __init__(self, bounds, resolution: float = 0.05, max_range: float = 4.0,
-                 floor_max_z: float = 0.025, stride: int = 2, tool: str | None = None):
+    def __init__(self, bounds, resolution: float | None = None, max_range: float | None = None,
+                 floor_max_z: float | None = None, stride: int | None = None, tool: str | None = None,
+                 params=None):
         from sos_py.nav.maptool import MapServer, find_tool, map_options
         try:
             path = find_tool(tool)
         except FileNotFoundError as e:
             raise MapPortError(str(e)) from None
-        if stride < 1:
+        if stride is not None and stride < 1:
             raise MapPortError(f"stride must be >= 1, got {stride}")
-        self.stride = int(stride)
         self.tool = str(path)
-        self.server = MapServer(path, map_options(resolution, max_range, floor_max_z, bounds))
+        self.server = MapServer(path, map_options(resolution, max_range, floor_max_z, bounds, stride, params))
         self._finalizer = weakref.finalize(self, _close, self.server)
-        self.insert_ms: list[float] = []       # wall time per insert, pipe and projection included
-        self.points: list[int] = []            # points sent per insert
-        self._raw: Grid | None = None           # the tool's last projection
-        self._free = None                       # cells forced free (robot footprints)
-        self._grid: Grid | None = None          # cached result of grid() (SimPorts compares ids)
-        self._send(np.zeros((0, 3), np.float32), np.zeros(3))   # the grid geometry, before any scan
+        self.insert_ms: list[float] = []       # wall time per inserted cloud, pipe and projection included
+        self.points: list[int] = []            # points the stride kept per inserted cloud
+        self._grid: Grid = self._call(self.server.grid)   # the tool's last projection (SimPorts compares ids)
 
-    def _send(self, pts, origin):
+    @staticmethod
+    def _call(fn):
         try:
-            _, g = self.server.insert(pts, origin)
+            return fn()
         except (RuntimeError, OSError) as e:
             raise MapPortError(str(e)) from None
-        if self._free is None or self._free.shape != g.data.shape:
-            self._free = np.zeros(g.data.shape, bool)
-        self._raw = g
-        self._grid = None
 
-    def insert(self, cloud_opt: np.ndarray, T_map_optical: np.ndarray) -> None:
-        """Insert an organized optical-frame cloud (H x W x 3, NaN = no return) seen from
-        ``T_map_optical`` (4 x 4)."""
-        s = self.stride
-        pts = np.asarray(cloud_opt, np.float32)[::s, ::s].reshape(-1, 3)
-        pts = pts[np.isfinite(pts).all(axis=1)]
-        T = np.asarray(T_map_optical, float)
-        if pts.size == 0:
-            return
-        W = pts @ T[:3, :3].T.astype(np.float32) + T[:3, 3].astype(np.float32)
+    def wants(self, T_map_sensor, T_map_base=None) -> bool:
+        """Would a cloud seen from ``T_map_sensor`` with the base at ``T_map_base`` (4 x 4, map
+        frame) be inserted? The gate follows the base (the sensor when no base is given)."""
+        return self._call(lambda: self.server.wants(T_map_sensor if T_map_base is None else T_map_base))
+
+    def insert(self, cloud_sensor: np.ndarray, T_map_sensor: np.ndarray, T_map_base=None) -> bool:
+        """Insert an organized sensor-frame cloud (H x W x 3, NaN = no return) seen from
+        ``T_map_sensor`` with the base at ``T_map_base``; True when the gate let it in. Without
+        ``T_map_base`` (the former interface) the cloud is inserted whatever the gate says and no
+        footprint is marked."""
+        cloud = np.asarray(cloud_sensor, np.float32)
+        if T_map_base is None and not np.isfinite(cloud).all(axis=-1).any():
+            return False                       # the former interface skipped clouds without returns
         t0 = time.perf_counter()
-        self._send(W, T[:3, 3])
+        stats, g = self._call(lambda: self.server.insert_cloud(cloud, T_map_sensor, T_map_base,
+                                                               force=T_map_base is None))
+        if not stats["inserted"]:
+            return False
         self.insert_ms.append(1000.0 * (time.perf_counter() - t0))
-        self.points.append(len(W))
+        self.points.append(int(stats["points"]))
+        self._grid = g
+        return True
 
     def mark_free_disc(self, x: float, y: float, radius: float) -> None:
-        self._free |= self._raw.cells_within(x, y, radius)
-        self._grid = None
+        """The former interface: unknown cells within ``radius`` of (x, y) are free from now on."""
+        self._grid = self._call(lambda: self.server.free(x, y, radius))[1]
 
     def grid(self) -> Grid:
-        if self._grid is None:
-            d = self._raw.data.copy()
-            d[self._free & (d == UNKNOWN)] = FREE
-            self._grid = Grid(d, self._raw.resolution, self._raw.origin_x, self._raw.origin_y)
         return self._grid
 
     def close(self) -> None:
