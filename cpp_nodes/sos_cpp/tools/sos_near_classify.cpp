@@ -7,7 +7,9 @@
 //   could_not_look), probabilities of every model class and the best of them (null unless
 //   recognized), points, returns near the target, frames used, centroid, each frame's status.
 //   --serve loads the model once and answers requests on stdin, one per line,
-//   "X,Y,Z[,R] FRAME.pcd [FRAME.pcd ...]", with one JSON line each (bad requests get
+//   "X,Y,Z[,R] FRAME.pcd [FRAME.pcd ...]", or "X,Y,Z[,R] @K" followed by K frames on stdin, each
+//   a line "W H TX TY TZ QW QX QY QZ" (the camera pose) and W*H float32 x y z then W*H uint8
+//   r g b (row-major, NaN = no return), with one JSON line each (bad requests get
 //   {"status": "error", "error": ...} and the tool serves on); an empty line or EOF ends.
 //   --params defaults to the sos_cpp package's config/near_recognizer.yaml (found by rospack).
 #include "sos_cpp/near/json.h"
@@ -95,21 +97,58 @@ std::string frameRows(const NearResult& r) {
   return json::list(rows);
 }
 
-std::string answer(const NearPipeline& pipe, const Target& t, const std::vector<std::string>& files) {
-  if (files.empty()) throw InputError("give at least one PCD frame");
+// K frames from stdin (see the header). Throws InputError for a bad header or short data.
+std::vector<NearFrame> readFrames(size_t k) {
   std::vector<NearFrame> frames;
-  for (const auto& path : files) frames.push_back(loadFrame(path));
+  for (size_t i = 0; i < k; ++i) {
+    std::string head;
+    std::getline(std::cin, head);
+    std::istringstream in(head);
+    size_t w = 0, h = 0;
+    double v[7];
+    in >> w >> h;
+    for (double& x : v) in >> x;
+    if (!in || w * h == 0 || w * h > 20000000) {
+      throw InputError("frame " + std::to_string(i) + ": bad header '" + head +
+                       "' (W H TX TY TZ QW QX QY QZ)");
+    }
+    std::vector<float> xyz(3 * w * h);
+    std::vector<uint8_t> rgb(3 * w * h);
+    if (!std::cin.read(reinterpret_cast<char*>(xyz.data()), xyz.size() * 4) ||
+        !std::cin.read(reinterpret_cast<char*>(rgb.data()), rgb.size())) {
+      throw InputError("frame " + std::to_string(i) + ": fewer bytes than " + std::to_string(w) +
+                       " x " + std::to_string(h) + " points");
+    }
+    Cloud::Ptr c(new Cloud(static_cast<uint32_t>(w), static_cast<uint32_t>(h)));
+    for (size_t j = 0; j < w * h; ++j) {
+      PointT& p = c->points[j];
+      p.x = xyz[3 * j], p.y = xyz[3 * j + 1], p.z = xyz[3 * j + 2];
+      p.r = rgb[3 * j], p.g = rgb[3 * j + 1], p.b = rgb[3 * j + 2];
+      p.a = 0;  // as PCL reads a PCD's packed "rgb" field
+    }
+    NearFrame f;
+    f.cloud = c;
+    f.position = Eigen::Vector3d(v[0], v[1], v[2]);
+    f.orientation = Eigen::Quaterniond(v[3], v[4], v[5], v[6]);
+    f.name = "stdin frame " + std::to_string(i);
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+std::string answer(const NearPipeline& pipe, const Target& t, const std::vector<NearFrame>& frames) {
+  if (frames.empty()) throw InputError("give at least one PCD frame");
   const NearResult r = pipe.run(frames, t.point, t.radius);
   std::vector<std::string> names, files_json, probs;
   for (const auto& c : pipe.classes()) names.push_back(json::str(c));
-  for (const auto& f : files) files_json.push_back(json::str(f));
+  for (const auto& f : frames) files_json.push_back(json::str(f.name));
   for (double v : r.recognition.probabilities) probs.push_back(json::num(v, 17));
   const bool ok = r.recognized();
   const int best = ok ? r.recognition.best : -1;
   return "{\"status\": " + json::str(toString(r.status)) +
          ", \"classes\": " + json::list(names) + ", \"target\": " +
          json::vec(t.point.cast<float>()) + ", \"roi_radius\": " +
-         json::num(r.roi_radius, 4) + ", \"files\": " + json::list(files_json) +
+         json::num(r.roi_radius, 4) + ", \"frame_names\": " + json::list(files_json) +
          ", \"frames\": " + frameRows(r) +
          ", \"predicted\": " + (ok ? json::str(pipe.classes()[best]) : "null") +
          ", \"probability\": " + (ok ? json::num(r.recognition.probabilities[best], 17) : "0") +
@@ -136,14 +175,25 @@ int serve(const NearPipeline& pipe) {
     while (ss >> f) files.push_back(f);
     Target t;
     std::string out;
-    if (!parseTarget(target_text, &t, &why)) {
-      out = errorJson(why);
-    } else {
+    const bool piped = files.size() == 1 && files[0].size() > 1 && files[0][0] == '@';
+    std::vector<NearFrame> frames;
+    if (piped) {  // read the frames first, whatever the target: the stream must stay in step
       try {
-        out = answer(pipe, t, files);
+        frames = readFrames(std::strtoul(files[0].c_str() + 1, nullptr, 10));
       } catch (const std::exception& e) {
-        out = errorJson(e.what());
+        std::cout << errorJson(std::string(e.what()) + " (stdin is out of step: the tool stops)")
+                  << "\n" << std::flush;
+        return 1;
       }
+    }
+    try {
+      if (!piped) {
+        for (const auto& path : files) frames.push_back(loadFrame(path));
+      }
+      if (!parseTarget(target_text, &t, &why)) throw InputError(why);
+      out = answer(pipe, t, frames);
+    } catch (const std::exception& e) {
+      out = errorJson(e.what());
     }
     std::cout << out << "\n" << std::flush;
   }
@@ -230,7 +280,9 @@ int main(int argc, char** argv) {
   if (serve_mode) return serve(pipe);
   std::string out;
   try {
-    out = answer(pipe, target, files) + "\n";
+    std::vector<NearFrame> frames;
+    for (const auto& path : files) frames.push_back(loadFrame(path));
+    out = answer(pipe, target, frames) + "\n";
   } catch (const std::exception& e) {
     fail(e.what());
   }

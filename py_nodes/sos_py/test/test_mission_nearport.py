@@ -116,3 +116,31 @@ def test_the_tool_names_the_model_file_it_cannot_read(tmp_path, vocabulary, clas
     assert r.returncode == 1
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and f"{tmp_path}/{named}" in lines[0], r.stderr
+
+
+def test_frames_through_the_pipe_answer_as_pcd_files(port, tmp_path):
+    """A frame through the port's pipe and the same frame as a PCD file are one recognition
+    (poses both ways exact in float32, so both parse the same numbers); a short frame stops it."""
+    import json
+
+    from sos_py.near.pcd import rotation_to_quaternion, write_pcd
+    from sos_py.near.tools import tool_path
+    (cloud, rgb, T), = views("tool_pack", [(1.2, 60.0)])
+    T = np.asarray(T, float)
+    pose = " ".join(repr(float(np.float32(v))) for v in (*T[:3, 3], *rotation_to_quaternion(T[:3, :3])))
+    write_pcd(tmp_path / "f.pcd", cloud, rgb, T)
+    text = (tmp_path / "f.pcd").read_bytes()
+    head, _, body = text.partition(b"VIEWPOINT ")
+    (tmp_path / "f.pcd").write_bytes(head + b"VIEWPOINT " + pose.encode() + b"\n" + body.partition(b"\n")[2])
+    tool = str(tool_path("sos_near_classify"))
+    a = json.loads(subprocess.run([tool, "--model", str(port.model), "--target", "0.05,0,0",
+                                   str(tmp_path / "f.pcd")], capture_output=True, text=True, check=True).stdout)
+    line = f"0.05,0,0 @1\n{cloud.shape[1]} {cloud.shape[0]} {pose}\n".encode()
+    frame = np.ascontiguousarray(cloud, np.float32).tobytes() + np.ascontiguousarray(rgb, np.uint8).tobytes()
+    r = subprocess.run([tool, "--model", str(port.model), "--serve"], input=line + frame, capture_output=True)
+    b = json.loads(r.stdout.decode().splitlines()[-1])
+    assert a["status"] == b["status"] == "recognized" and a["predicted"] == "tool_pack"
+    assert (a["probabilities"], a["n_points"], a["n_returns"]) == (b["probabilities"], b["n_points"], b["n_returns"])
+    assert a["frames"][0]["crop_points"] == b["frames"][0]["crop_points"]
+    r = subprocess.run([tool, "--model", str(port.model), "--serve"], input=line + frame[:1000], capture_output=True)
+    assert r.returncode == 1 and b"fewer bytes" in r.stdout and b"out of step" in r.stdout

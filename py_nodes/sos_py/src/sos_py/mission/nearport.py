@@ -4,10 +4,10 @@ Euclidean clusters of small objects, the one nearest the expected position, ICP 
 approach frames, PFHRGB bag of words + SVM over every model class; 002 III-C-1, 001 III-E) with
 the node's parameters (``config/near_recognizer.yaml``), on the simulator's frames.
 
-No ground truth and no processing here: each frame is written whole (its finite points) as a
-PCD in the camera optical frame with the camera pose in VIEWPOINT, and the answer is read by
-``sos_py.near.answer.recognition``, as the executive reads the node's. One tool process per
-port keeps the model loaded."""
+No ground truth and no processing here: each frame goes whole through the pipe (x y z in the
+camera optical frame, colours, the camera pose in the map frame), and the answer is
+read by ``sos_py.near.answer.recognition``, as the executive reads the node's. One tool process
+per port keeps the model loaded."""
 from __future__ import annotations
 
 import json
@@ -17,6 +17,8 @@ import subprocess
 import tempfile
 import weakref
 from pathlib import Path
+
+import numpy as np
 
 from sos_py.near.answer import recognition
 
@@ -37,6 +39,14 @@ def default_model() -> Path:
         return Path(env)
     from sos_py.common.config import workspace_root
     return workspace_root() / "cpp_nodes" / "sos_cpp" / "models" / "near_library"
+
+
+def pose_text(T) -> str:
+    """A 4 x 4 pose as the tool reads a frame's: "tx ty tz qw qx qy qz" at full precision (as a
+    node gets it from tf; a PCD's VIEWPOINT would round it to 6 and 8 decimals)."""
+    from sos_py.near.pcd import rotation_to_quaternion
+    T = np.asarray(T, float)
+    return " ".join(repr(float(v)) for v in (*T[:3, 3], *rotation_to_quaternion(T[:3, :3])))
 
 
 def _shutdown(proc, stderr, work):
@@ -86,10 +96,13 @@ class NearPort:
         if "error" not in ans:
             raise NearPortError(f"{TOOL}: unexpected answer to a probe: {ans}")
 
-    def _ask(self, line: str) -> dict:
+    def _ask(self, line: str, payload: bytes = b"") -> dict:
         try:
             self.proc.stdin.write(line + "\n")
             self.proc.stdin.flush()
+            if payload:
+                self.proc.stdin.buffer.write(payload)
+                self.proc.stdin.buffer.flush()
             out = self.proc.stdout.readline()
             while out and not out.startswith("{"):   # a library's chatter, not an answer
                 out = self.proc.stdout.readline()
@@ -106,18 +119,16 @@ class NearPort:
             raise NearPortError(f"{TOOL}: unreadable answer {out[:80]!r}") from None
 
     def recognize(self, frames, xy) -> Recognition:
-        from sos_py.near.pcd import write_pcd
-        files = []
-        try:
-            for k, fr in enumerate(frames):
-                cloud, rgb, T = (fr[0].cloud(), fr[0].rgb, fr[1]) if len(fr) == 2 else fr
-                path = self.work / f"frame_{k}.pcd"
-                write_pcd(path, cloud, rgb, T)
-                files.append(str(path))
-            ans = self._ask(f"{xy[0]:.4f},{xy[1]:.4f},0 " + " ".join(files))
-        finally:
-            for f in files:
-                Path(f).unlink(missing_ok=True)
+        parts = []
+        for fr in frames:
+            cloud, rgb, T = (fr[0].cloud(), fr[0].rgb, fr[1]) if len(fr) == 2 else fr
+            xyz = np.ascontiguousarray(cloud, np.float32).reshape(-1, 3)
+            col = np.ascontiguousarray(rgb, np.uint8).reshape(-1, 3)
+            if len(xyz) != len(col):
+                raise NearPortError(f"a frame of {len(xyz)} points has {len(col)} colours")
+            h, w = cloud.shape[:2] if np.ndim(cloud) == 3 else (1, len(xyz))
+            parts += [f"{w} {h} {pose_text(T)}\n".encode(), xyz.tobytes(), col.tobytes()]
+        ans = self._ask(f"{xy[0]:.4f},{xy[1]:.4f},0 @{len(frames)}", b"".join(parts))
         if ans.get("status") == "error":
             raise NearPortError(f"{TOOL}: {ans['error']}")
         self.classes = ans.get("classes", self.classes)
