@@ -7,7 +7,8 @@
 frame_id: map               # world frame of the map; clouds are transformed into it
 base_frame: base_footprint  # the robot's base: the insertion gate and the footprint follow it ("" = the camera, no footprint)
 tf_timeout: 0.3             # s, wait this long past the cloud's stamp for its transforms, else skip the cloud, 0-10
-publish_period: 0.5         # s, publish the grid and markers at most this often; 0 = after every inserted cloud, 0-60
+publish_period: 0.5         # s, publish the grid and markers at most this often after an inserted cloud; 0 = after every one, 0-60
+publish_every_cloud: false  # one map per cloud received, stamped with it (the last one again when the cloud was not inserted): strict lockstep
 
 # --- the insertion path (sos_cpp::map::Mapper; the node and the tool) ---
 resolution: 0.05            # m, voxel edge and grid cell, 0.01-0.5

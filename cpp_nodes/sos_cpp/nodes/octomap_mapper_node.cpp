@@ -19,7 +19,8 @@ namespace sos_cpp {
 
 namespace {
 
-const std::vector<std::string> kNodeNames = {"frame_id", "base_frame", "tf_timeout", "publish_period"};
+const std::vector<std::string> kNodeNames = {"frame_id", "base_frame", "tf_timeout", "publish_period",
+                                             "publish_every_cloud"};
 
 bool hasXyz(const sensor_msgs::PointCloud2& c, std::string* why) {
   int found = 0;
@@ -67,6 +68,7 @@ void OctomapMapperNode::readParameters() {
   if (frame_id_.empty()) throw sos::ParamError("parameter ~frame_id is empty");
   sos::params::number(r, "tf_timeout", &tf_timeout_, 0.0, 10.0, "s");
   sos::params::number(r, "publish_period", &publish_period_, 0.0, 60.0, "s");
+  r.get("publish_every_cloud", &publish_every_cloud_);
   params_ = map::readMapperParams(r);
   std::vector<std::string> known = kNodeNames;
   for (const auto& n : map::mapperParamNames()) known.push_back(n);
@@ -135,10 +137,19 @@ void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& ms
       ROS_WARN("octomap_mapper: cloud skipped: %s", why.c_str());
       last_warning_[kind] = now;
     }
+  }
+  if (publish_every_cloud_) {
+    // One map per cloud, stamped with it, for a strict lockstep: a cloud the gate kept out (or
+    // a bad one) leaves the map as it was, so the last projection goes out again.
+    if (inserted || grid_.data.empty()) {
+      publish(msg->header.stamp);
+    } else {
+      grid_.header.stamp = msg->header.stamp;
+      map_pub_.publish(grid_);
+    }
     return;
   }
   if (!inserted) return;
-  // publish_period 0: after every inserted cloud (a lockstep run needs the map of this cloud)
   if (publish_period_ <= 0 || last_publish_.isZero() || ros::Time::now() < last_publish_ ||
       (ros::Time::now() - last_publish_).toSec() >= publish_period_)
     publish(msg->header.stamp);
@@ -159,6 +170,7 @@ void OctomapMapperNode::publish(const ros::Time& stamp) {
   grid.info.origin.orientation.w = 1.0;
   grid.data.assign(g.data.begin(), g.data.end());
   map_pub_.publish(grid);
+  grid_ = grid;
 
   if (marker_pub_.getNumSubscribers() == 0) return;
   visualization_msgs::MarkerArray arr;

@@ -40,6 +40,7 @@ class OctomapMapperNode {
   std::string frame_id_, base_frame_;
   double tf_timeout_ = 0.3;
   double publish_period_ = 1.0;
+  bool publish_every_cloud_ = false;
   std::unique_ptr<map::Mapper> map_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
@@ -47,6 +48,7 @@ class OctomapMapperNode {
   ros::Publisher map_pub_, marker_pub_;
   ros::ServiceServer reset_srv_, save_srv_;
   ros::Time last_publish_;
+  nav_msgs::OccupancyGrid grid_;  // the last projection published (republished when unchanged)
   std::map<std::string, ros::WallTime> last_warning_;
 };
 

@@ -69,6 +69,7 @@ class MapParams : public sos::ParamReader {
     return true;
   }
   bool get(const std::string&, std::string*) const override { return false; }
+  bool get(const std::string&, bool*) const override { return false; }
   bool get(const std::string&, std::vector<double>*) const override { return false; }
   std::vector<std::string> names() const override {
     std::vector<std::string> out;

@@ -4,7 +4,7 @@
        Same file for the simulator and the robot (the Kinect driver publishes the same cloud). -->
   <arg name="cloud" default="camera/depth_registered/points" doc="PointCloud2 topic to map"/>
   <arg name="frame_id" default="odom" doc="map frame (odom: no localization on the robot or in the simulator)"/>
-  <arg name="publish_period" default="0.5" doc="s between grid publications (0: after every cloud)"/>
+  <arg name="publish_period" default="0.5" doc="s between grid publications after inserted clouds (0: after every inserted cloud)"/>
   <arg name="lockstep" default="false" doc="strict lockstep: a grid for every cloud, stamped with it"/>
   <node pkg="sos_cpp" type="octomap_mapper" name="octomap_mapper" output="screen">
     <rosparam command="load" file="$(find sos_cpp)/config/octomap_mapper.yaml"/>

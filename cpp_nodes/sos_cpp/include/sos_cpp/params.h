@@ -26,6 +26,7 @@ class ParamReader {
   virtual bool get(const std::string& name, double* value) const = 0;
   virtual bool get(const std::string& name, int* value) const = 0;
   virtual bool get(const std::string& name, std::string* value) const = 0;
+  virtual bool get(const std::string& name, bool* value) const = 0;
   virtual bool get(const std::string& name, std::vector<double>* value) const = 0;
   // Every leaf name the source holds (to refuse unknown ones).
   virtual std::vector<std::string> names() const = 0;

@@ -18,6 +18,7 @@ class RosParams : public ParamReader {
   bool get(const std::string& name, double* value) const override { return read(name, value); }
   bool get(const std::string& name, int* value) const override { return read(name, value); }
   bool get(const std::string& name, std::string* value) const override { return read(name, value); }
+  bool get(const std::string& name, bool* value) const override { return read(name, value); }
   bool get(const std::string& name, std::vector<double>* value) const override {
     return read(name, value);
   }

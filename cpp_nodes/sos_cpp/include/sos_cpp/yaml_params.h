@@ -19,6 +19,7 @@ class YamlParams : public ParamReader {
   bool get(const std::string& name, double* value) const override;
   bool get(const std::string& name, int* value) const override;
   bool get(const std::string& name, std::string* value) const override;
+  bool get(const std::string& name, bool* value) const override;  // true/false
   bool get(const std::string& name, std::vector<double>* value) const override;
   std::vector<std::string> names() const override;
   std::string where() const override { return path_ + ": "; }

@@ -108,6 +108,16 @@ bool YamlParams::get(const std::string& name, std::string* value) const {
   return true;
 }
 
+bool YamlParams::get(const std::string& name, bool* value) const {
+  const Value* v = find(name);
+  if (!v) return false;
+  if (v->kind != Value::String || (v->text != "true" && v->text != "false")) {
+    throw ParamError(where() + name + " must be true or false");
+  }
+  *value = v->text == "true";
+  return true;
+}
+
 bool YamlParams::get(const std::string& name, std::vector<double>* value) const {
   const Value* v = find(name);
   if (!v) return false;
