@@ -86,13 +86,11 @@ bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std:
   Eigen::Isometry3d sensor, base;
   const std::string* looking = &cloud.header.frame_id;
   try {
-    const ros::Duration wait = sos::tfWait(cloud.header.stamp, tf_timeout_);
-    sensor = tf2::transformToEigen(
-        tf_buffer_.lookupTransform(frame_id_, cloud.header.frame_id, cloud.header.stamp, wait));
+    const ros::Time& at = cloud.header.stamp;
+    sensor = tf2::transformToEigen(sos::lookupAt(tf_buffer_, frame_id_, cloud.header.frame_id, at, tf_timeout_));
     looking = &base_frame_;
     if (!base_frame_.empty()) {
-      base = tf2::transformToEigen(
-          tf_buffer_.lookupTransform(frame_id_, base_frame_, cloud.header.stamp, wait));
+      base = tf2::transformToEigen(sos::lookupAt(tf_buffer_, frame_id_, base_frame_, at, tf_timeout_));
     }
   } catch (const tf2::TransformException& e) {
     char within[32];

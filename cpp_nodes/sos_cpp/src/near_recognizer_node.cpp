@@ -116,8 +116,7 @@ NearRecognizerNode::StoredFrame NearRecognizerNode::store(const sensor_msgs::Poi
                 params_.expected_frame + "'";
   } else {
     try {
-      f.pose = poseOf(tf_buffer_.lookupTransform(params_.fixed_frame, f.frame_id, f.stamp,
-                                                 tfWait(f.stamp, 0.1)));
+      f.pose = poseOf(lookupAt(tf_buffer_, params_.fixed_frame, f.frame_id, f.stamp, 0.1));
       f.msg = msg;
     } catch (const tf2::TransformException& e) {
       f.problem = "the latest cloud's frame '" + f.frame_id + "' has no transform to '" +
