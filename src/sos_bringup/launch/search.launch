@@ -11,6 +11,8 @@
   <arg name="lockstep" default="false" doc="sim only: strict lockstep, the stack runs step for step what ./sos demo runs (tests, ./sos bench mission --stack ros)"/>
   <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="queries placed in the arena (sim only)"/>
   <arg name="strategy" default="full" doc="default strategy of the executive (a goal may name another)"/>
+  <arg name="budget_m" default="" doc="path budget of a mission, m (empty: mission.yaml's)"/>
+  <arg name="ideal_camera" default="" doc="sim only: true = the ideal camera, false = the realistic Kinect, empty = kinect.yaml's"/>
   <arg name="gui" default="false" doc="rviz with rviz/mission.rviz"/>
   <arg name="record" default="false" doc="record the mission (record.launch) to bag:=..."/>
   <arg name="bag" default="$(env HOME)/sos_mission.bag"/>
@@ -24,6 +26,7 @@
     <arg name="trial" value="$(arg trial)"/>
     <arg name="noise_seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
     <arg name="strict_lockstep" value="$(arg lockstep)"/>
+    <arg name="ideal_camera" value="$(arg ideal_camera)"/>
     <arg name="queries" value="$(arg queries)"/>
     <arg name="cmd_vel" value="$(arg cmd_vel)"/>
     <arg name="gui" value="false"/>
@@ -46,9 +49,9 @@
   </node>
 
   <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">
+    <!-- the parameters sos_near_classify (the lockstep missions' recognizer) reads too -->
+    <rosparam command="load" file="$(find sos_cpp)/config/near_recognizer.yaml"/>
     <param name="model_dir" value="$(arg near_model)"/>
-    <!-- far positions are 20-40 cm off: the same ROI as the lockstep missions (mission/nearport.py) -->
-    <param name="roi_radius" value="0.45"/>
     <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
   </node>
 
@@ -68,6 +71,7 @@
     <param name="mission/strategy" value="$(arg strategy)"/>
     <param name="map_frame" value="$(arg map_frame)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
+    <param if="$(eval budget_m != '')" name="mission/budget_m" value="$(arg budget_m)"/>
     <param if="$(arg sim)" name="mission/seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
   </node>
 

@@ -201,7 +201,9 @@ def fit_model(samples: list[Sample], cfg: TrainConfig, provenance: dict | None =
         dict_y.append(yaw)
         dict_i.append(gi)
         dict_m.append(mi)
-    for s in samples:
+    from sos_py.common.executor import progress
+
+    for s in progress(samples, desc="far train: descriptors", unit="image"):
         for img, mask in _views(s, cfg, rng):
             m = mask if mask is not None else F.mask_from_dark_background(img)
             try:
@@ -224,7 +226,8 @@ def fit_model(samples: list[Sample], cfg: TrainConfig, provenance: dict | None =
     pca = PCA(k, random_state=cfg.seed).fit((X - mean) / scale)
     Z = pca.transform((X - mean) / scale)
 
-    gmms = [_fit_gmm(Z[yo == i], cfg) for i in range(len(objects))]
+    gmms = [_fit_gmm(Z[yo == i], cfg) for i in progress(range(len(objects)), desc="far train: GMMs",
+                                                          unit="object")]
     temperature = _calibrate(Z, yo, yy, gmms, cfg) if cfg.calibrate else 1.0
     comp_object = np.concatenate([np.full(g.n_components, i, np.int32) for i, g in enumerate(gmms)])
     model = FarModel(
@@ -304,6 +307,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--n-aug", type=int, default=None, help="far views synthesized per image")
     p.add_argument("--orientations", type=int, default=18, help="--library: T orientations")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--jobs", type=int, default=1, help="--library: objects rendered in parallel local processes")
     add_camera_argument(p)   # --library: the simulated Kinect of the renders
     return p
 
@@ -323,15 +327,17 @@ def config_from_args(args) -> TrainConfig:
     return cfg
 
 
-def library_samples(orientations: int, log=print, realistic: bool | None = None
+def library_samples(orientations: int, log=print, jobs: int = 1, realistic: bool | None = None
                     ) -> tuple[list[Sample], dict]:
     """The simulator's object library at T orientations and 5 distances (5-8 m), cached;
-    ``realistic``: the simulated Kinect (None: kinect.yaml's realism)."""
+    rendered one object per task on ``jobs`` local workers; ``realistic``: the simulated Kinect
+    (None: kinect.yaml's realism)."""
     from sos_py.common.config import workspace_root
     from . import library
     az = [360.0 * t / orientations for t in range(orientations)]
     return library.render_views(library.object_names(), az, library.DISTANCES_M,
-                                cache=workspace_root() / "out" / "far", log=log, realistic=realistic)
+                                cache=workspace_root() / "out" / "far", log=log, jobs=jobs,
+                                realistic=realistic)
 
 
 # renders are far views already: jitter only; fewer views per object than COIL, so more
@@ -344,7 +350,8 @@ def main(argv: list[str]) -> int:
     cfg = config_from_args(args)
     try:
         if args.library:
-            samples, prov = library_samples(args.orientations, realistic=camera_choice(args.camera))
+            samples, prov = library_samples(args.orientations, jobs=args.jobs,
+                                            realistic=camera_choice(args.camera))
             for k_, v_ in LIBRARY_CONFIG.items():
                 setattr(cfg, k_, v_ if args.n_aug is None or k_ != "n_aug" else args.n_aug)
         else:

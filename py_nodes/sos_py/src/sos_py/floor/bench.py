@@ -23,6 +23,8 @@ import cv2
 import numpy as np
 
 from sos_py.common.camera import rectify
+from sos_py.common.config import add_params_argument, params_from_args, section
+from sos_py.common.executor import interactive, progress
 from sos_py.near.tools import ToolError
 from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
 
@@ -254,7 +256,7 @@ def _parse(argv):
     ap.add_argument("--baseline", type=float, default=0.3, help="m driven between the frames (0.3)")
     ap.add_argument("--extra-small", type=int, default=8,
                     help="objects under 5 cm added to each arena (default 8; 0 = arena as generated)")
-    ap.add_argument("--params", default=None, help="floor.yaml (default: the package's config)")
+    add_params_argument(ap)
     ap.add_argument("--variants", default="", help=f"extra configurations to compare, comma list of "
                     f"{','.join(VARIANTS)} or 'all'")
     ap.add_argument("--set", action="append", default=[], metavar="GROUP_NAME=VALUE",
@@ -285,7 +287,7 @@ def _run_camera(sensor, seeds, configs, a, depth_impl, t_start):
     rows = {k: [] for k in configs}
     frames = {k: [] for k in configs}
     rows_d, frames_d, method_d = [], [], None
-    for seed in seeds:
+    for seed in progress(seeds, desc=f"segmentation ({_camera_name(sensor)} camera)", unit="arena"):
         for f1, f2, o1, o2, truth, T_bo in make_pairs(seed, a.pairs, a.baseline, a.extra_small, sensor):
             T1, T2 = _pose(*o1) @ T_bo, _pose(*o2) @ T_bo
             T_c2_c1 = np.linalg.inv(T2) @ T1
@@ -309,8 +311,9 @@ def _run_camera(sensor, seeds, configs, a, depth_impl, t_start):
                 rows_d.extend(object_rows(f2, truth, T_bo, sc))
                 frames_d.append({"seed": seed, "fp": sc.false_positives, "pixel_iou": sc.pixel_iou,
                                  "ms": ms})
-        print(f"{_camera_name(sensor)} camera, seed {seed}: {len(frames['default'])} frames so far "
-              f"({time.time() - t_start:.0f} s)", file=sys.stderr)
+        if not interactive():
+            print(f"{_camera_name(sensor)} camera, seed {seed}: {len(frames['default'])} frames so far "
+                  f"({time.time() - t_start:.0f} s)", file=sys.stderr)
     return rows, frames, rows_d, frames_d, method_d
 
 
@@ -358,11 +361,11 @@ def main(argv: list[str]) -> int:
     try:
         sensors = _sensors(a.camera)
         seeds = parse_seeds(a.seeds)
-        params = FloorParams.load(a.params)
+        params = FloorParams.from_dict(section("floor", params_from_args(a, "sos bench segmentation", ("floor",))))
         if a.set:
             over = dict(kv.split("=", 1) for kv in a.set)
             params = FloorParams.from_dict({**asdict(params), **over})
-    except ValueError as e:
+    except ValueError as e:  # ConfigError too
         print(f"sos bench segmentation: {e}", file=sys.stderr)
         return 2
     variants = list(VARIANTS) if a.variants == "all" else [v for v in a.variants.split(",") if v]

@@ -16,7 +16,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from sos_py.common.config import workspace_root
+from sos_py.common.config import ConfigError, add_params_argument, load_params, section, workspace_root
 
 from .model import STRATEGIES, MissionInputError, MissionParams, np_free
 
@@ -46,19 +46,46 @@ def _blob_dict(ports, b, truth) -> dict:
     return out
 
 
-def pipeline_params() -> dict:
-    """The parameter files the launch files load, for the lockstep ports (this entry point reads them)."""
-    from sos_py.common.config import load_yaml, read_yaml
+# the --params sections a simulated mission reads (planner and exploration: from mission.yaml)
+DEMO_SECTIONS = ("mission", "navigation", "floor", "far", "vop", "sim")
+MAX_TRIALS = 1000          # trials of a seed: seed and trial make one simulator/strategy seed
+
+
+def trial_seed(seed: int, trial: int) -> int:
+    """The simulator's and the strategy's seed of trial ``trial`` of arena ``seed``."""
+    if seed < 0 or not 0 <= trial < MAX_TRIALS:
+        raise MissionInputError(f"arena seed must be >= 0 and trial in [0, {MAX_TRIALS - 1}], "
+                                f"got seed {seed}, trial {trial}")
+    return seed * MAX_TRIALS + trial
+
+
+def far_override(overrides: dict | None) -> str | None:
+    """The far model a --params file names (``far: {model: ...}``), workspace-relative like far.yaml."""
+    m = ((overrides or {}).get("far") or {}).get("model")
+    if not m:
+        return None
+    return str(m if Path(m).is_absolute() else workspace_root() / m)
+
+
+def vop_dir_override(overrides: dict | None) -> Path | None:
+    d = ((overrides or {}).get("vop") or {}).get("dir")
+    if not d:
+        return None
+    return Path(d) if Path(d).is_absolute() else workspace_root() / d
+
+
+def pipeline_params(overrides: dict | None = None) -> dict:
+    """The parameter files the launch files load, with a --params file's sections on top, for
+    the lockstep ports (this entry point reads them)."""
+    from sos_py.common.config import load_yaml
     from sos_py.floor.params import FloorParams
     from sos_py.nav.navigator import NavigatorParams
 
     from .models import far_params
-    cfg = workspace_root() / "py_nodes" / "sos_py" / "config"
-    nav = read_yaml(cfg / "nav.yaml").get("navigation", {})
-    return {"floor_params": FloorParams.load(),
-            "nav_params": NavigatorParams.from_dict(nav, load_yaml("robot.yaml")["robot"]),
-            "far_settings": far_params(),
-            "odom": read_yaml(cfg / "sim.yaml").get("odom", {})}
+    return {"floor_params": FloorParams.from_dict(section("floor", overrides)),
+            "nav_params": NavigatorParams.from_dict(section("navigation", overrides), load_yaml("robot.yaml")["robot"]),
+            "far_settings": far_params(overrides),
+            "odom": section("sim", overrides).get("odom", {})}
 
 
 def _open_bag(out_dir, bag, log):
@@ -80,11 +107,13 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
               trial: int = 0, budget_m: float | None = None, budget_s: float | None = None,
               far_model_path: str | None = None, n_objects: int = 20, bag: bool = True,
               picture: bool = True, log=print, cancel_hook=None, perception: str = "camera",
-              camera: str | None = None) -> dict:
+              camera: str | None = None, overrides: dict | None = None) -> dict:
     """One mission; returns the report dict. ``trial`` > 0 changes the object yaws and the
     robot's start pose (same layout), as the benchmark asks. ``perception`` other than "camera"
     replaces far perception by ground truth (evaluation only: sos_py.evaluation.ground_truth).
-    ``camera``: the simulated Kinect, 'ideal', 'realistic' or None (kinect.yaml's realism)."""
+    ``camera``: the simulated Kinect, 'ideal', 'realistic' or None (kinect.yaml's realism).
+    ``overrides``: {section: values} from a --params file (``common.config.load_params``),
+    laid over the package's parameter files; explicit arguments win over both."""
     from sos_py.sim.arena import DEFAULT_QUERIES, generate_arena, with_trial
     from sos_py.sim.camera_model import KinectRealism, camera_choice
     from sos_py.sim.kinematics import OdomNoise
@@ -97,24 +126,27 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
 
     t_wall = time.time()
     queries = list(queries or DEFAULT_QUERIES)
-    params = MissionParams.load(strategy=strategy, budget_m=budget_m, budget_s=budget_s, seed=seed * 1000 + trial)
-    far_model, far_path = load_far_model(far_model_path)
+    explicit = {"strategy": strategy, "budget_m": budget_m, "budget_s": budget_s, "seed": trial_seed(seed, trial)}
+    params = MissionParams.from_dict(section("mission", overrides) | {k: v for k, v in explicit.items()
+                                                                       if v is not None})
+    far_model, far_path = load_far_model(far_model_path or far_override(overrides))
     bad = [q for q in queries if q not in far_model.objects]
     if bad:
         raise MissionInputError(f"unknown quer{'y' if len(bad) == 1 else 'ies'} {', '.join(map(repr, bad))}; "
                                 f"known objects: {', '.join(far_model.objects)}")
-    pp = pipeline_params()
+    pp = pipeline_params(overrides)
     arena = with_trial(generate_arena(seed, n_objects=n_objects, queries=tuple(queries)), seed, trial)
     # the simulator node's odometry error (config/sim.yaml): the same robot in both
-    world = World(arena, seed=seed * 1000 + trial, odom_noise=OdomNoise(**pp.pop("odom")),
+    world = World(arena, seed=trial_seed(seed, trial), odom_noise=OdomNoise(**pp.pop("odom")),
                   sensor=KinectRealism.from_yaml(camera_choice(camera)))
-    vops, vop_src = load_vops(queries)
+    vops, vop_src = load_vops(queries, vop_dir_override(overrides))
     rec = _open_bag(out_dir, bag, log)
     ports = SimPorts(world, queries, far_model, config=SimConfig(perception=perception), recorder=rec, **pp)
     meta = {"strategy": strategy, "seed": seed, "trial": trial, "queries": queries, "arena": _arena_dict(arena),
             "far_model": str(far_path), "vops": vop_src,
             "interim": [f"VOP of {c}: {v}" for c, v in vop_src.items() if v.startswith("interim")]}
-    mission = Mission(ports, queries, params, vops, viewpoint_params(),
+    vp_over = ((overrides or {}).get("vop") or {}).get("viewpoints")
+    mission = Mission(ports, queries, params, vops, viewpoint_params(vp_over),
                       _progress(rec, strategy, queries, params, log, lambda: mission.found))
     if rec is not None:
         rec.grid_fn, rec.path_fn = ports.grid, (lambda: ports.path)
@@ -196,12 +228,17 @@ def _write(out_dir, rep, ports, arena, picture, bag) -> None:
     write(out_dir, rep)
 
 
+def _warn(line: str) -> None:
+    print(line, file=sys.stderr)
+
+
 def _parser():
     p = argparse.ArgumentParser(prog="sos demo", description=__doc__.split("\n\n")[0])
     p.add_argument("--seed", type=int, default=1, help="arena seed (default 1)")
     p.add_argument("--queries", default=None,
                    help="comma-separated object classes (default shampoo_bottle,cookie_pack,tool_pack)")
-    p.add_argument("--strategy", default="full", help=f"one of {', '.join(STRATEGIES)}")
+    p.add_argument("--strategy", default=None,
+                   help=f"one of {', '.join(STRATEGIES)} (default: mission.yaml's, i.e. full)")
     p.add_argument("--out", default=None, help="run folder (default out/demo_<strategy>_<seed>)")
     p.add_argument("--trial", type=int, default=0, help="trial number: other object yaws and start pose")
     p.add_argument("--budget-m", type=float, default=None, help="path budget in m (mission.yaml)")
@@ -211,6 +248,7 @@ def _parser():
     p.add_argument("--no-bag", action="store_true", help="do not write mission.bag")
     from sos_py.sim.camera_model import add_camera_argument
     add_camera_argument(p)
+    add_params_argument(p)
     return p
 
 
@@ -218,6 +256,13 @@ def main(argv: list[str]) -> int:
     args = _parser().parse_args(argv)
     from .models import ModelMissing
     from .simports import PortError
+    try:
+        overrides = load_params(args.params, DEMO_SECTIONS, _warn) if args.params else None
+        args.strategy = args.strategy or section("mission", overrides)["strategy"]
+        trial_seed(args.seed, args.trial)
+    except (ConfigError, MissionInputError) as e:
+        print(f"sos demo: {e}", file=sys.stderr)
+        return 2
     if args.strategy not in STRATEGIES:
         print(f"sos demo: unknown strategy '{args.strategy}'; one of {', '.join(STRATEGIES)}", file=sys.stderr)
         return 2
@@ -242,7 +287,7 @@ def main(argv: list[str]) -> int:
     try:
         rep = run_trial(args.seed, queries, args.strategy, out, args.trial, args.budget_m, args.budget_s,
                         args.far_model, args.objects, bag=not args.no_bag, cancel_hook=hook,
-                        log=lambda s: print(s, flush=True), camera=args.camera)
+                        log=lambda s: print(s, flush=True), camera=args.camera, overrides=overrides)
     except (MissionInputError, ModelMissing, PortError, ValueError) as e:
         print(f"sos demo: {e}", file=sys.stderr)
         return 2
