@@ -375,6 +375,18 @@ def test_kinect_camera_is_deterministic_per_seed_and_frame():
     assert runs[0][0].exposure.gain != runs[0][1].exposure.gain       # and a new exposure
 
 
+@pytest.mark.parametrize("level", [40, 120, 200])
+def test_kinect_camera_exposes_a_grey_scene_grey_at_the_ae_target(level):
+    # AE and AWB see the channels' sensitivities: a grey room comes out grey at the target level
+    # (they once saw the G sites' response only: white came out dark and yellow)
+    r = quiet(vignetting=0.0, ae_jitter=0.0, awb_jitter=0.0)
+    rgb, z, seg = grey_scene(level)
+    f = KinectCamera(CAM, r, 0.5, 4.5).process(rgb, z, seg, 1.0)
+    mean = f.rgb[40:-40, 40:-40].reshape(-1, 3).mean(axis=0)
+    assert mean[1] == pytest.approx(r.rgb.ae_target_dn, rel=0.1)
+    assert np.ptp(mean) < 0.05 * mean.mean(), f"grey came out {mean}"
+
+
 def test_kinect_camera_registers_truth_and_borders():
     rgb, z, seg = grey_scene()
     seg[200:280, 300:340] = 3

@@ -84,6 +84,10 @@ class KinectCamera:
         self.idx2 = self.idx0.reshape(H, W)[::2, ::2].ravel().copy()
         vig = cm.vignette(xn, yn, p.vignetting)
         self.response = cm.site_map(p.sensitivity, (H, W), p.bayer) * vig * np.float32(p.room_exposure)
+        # AE's look at the scene: every 4th pixel, mosaicked again on that grid (response[::4, ::4]
+        # would hold the G sites' response only and hide the channels' sensitivities from AWB)
+        sub = vig[::4, ::4]
+        self.response_sub = cm.site_map(p.sensitivity, sub.shape, p.bayer) * sub * np.float32(p.room_exposure)
         self.row_t = ((np.arange(H, dtype=np.float32) - (H - 1) / 2) * np.float32(p.row_time_s))[:, None]
         self.grid = tuple(g.astype(np.float32) for g in np.meshgrid(np.arange(W), np.arange(H)))
         self.fixed = fixed_pattern((H, W), realism.depth, realism.device_seed)
@@ -132,5 +136,5 @@ class KinectCamera:
     def _unit_means(self, img: np.ndarray) -> np.ndarray:
         """Raw channel means of the scene at unit gain (every 4th pixel: the mosaic's pattern
         repeats every 2), what AE and AWB settle on."""
-        raw = cm.bayer_mosaic(img[::4, ::4], self.r.rgb.bayer).astype(np.float32) * self.response[::4, ::4]
-        return cm.channel_means(raw, self.r.rgb.bayer)
+        raw = cm.bayer_mosaic(img[::4, ::4], self.r.rgb.bayer).astype(np.float32) * self.response_sub
+        return cm.channel_means(raw, self.r.rgb.bayer, step=1)
