@@ -103,3 +103,10 @@ def test_a_direct_look_giving_a_query_weight_hints_at_it():
 def test_a_hint_says_why_it_is_no_claim(n, probability, why):
     v = judge(look(VIEWPOINT, "tool_pack", probability, n), RULES)
     assert v.kind == HINT and v.why == why
+
+
+def test_a_camera_that_gave_nothing_is_no_evidence_and_no_recognizer_fault():
+    # a second goal facing a wall: "the cloud has no finite point (all NaN)" ended a mission as
+    # three recognizer failures in a row
+    v = judge(look(VIEWPOINT, None, 0.0, 0, failed=True, blind=True), RULES)
+    assert v.kind == BLIND and not v.fail_rb and not v.rule_out

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from sos_py.near.answer import COULD_NOT_LOOK
+
 from .model import Blob, Found, Recognition
 from .phases import Phase
 from .rules import BLIND, CLAIM, ERROR, HINT, Look, RuleOut, Verdict
@@ -88,7 +90,7 @@ class Beliefs:
         label_ep = self._ep(blob, rec.label, b) if rec.label in self.remaining and not b.found else 0.0
         return Look(how, rec.label, float(rec.probability), dict(rec.probabilities), int(rec.n_points),
                     bool(rec.failed), tuple(self.remaining), tuple(self.queries), frozenset(b.ruled_out),
-                    b.ruled_out_by, label_ep, self.uses_far_guess, dict(rb))
+                    b.ruled_out_by, label_ep, self.uses_far_guess, dict(rb), rec.status == COULD_NOT_LOOK)
 
     def apply(self, object_id: int, v: Verdict, claim: Found | None = None) -> None:
         """Carry out a verdict (``claim``: the find, for a CLAIM)."""

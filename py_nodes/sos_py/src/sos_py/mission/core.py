@@ -22,6 +22,8 @@ from typing import Callable
 
 import numpy as np
 
+from sos_py.near.answer import COULD_NOT_LOOK
+
 from .beliefs import Beliefs
 from .model import Blob, Event, Found, MissionInputError, MissionParams, MissionResult, Ports, validate_request
 from .phases import Phase, Phases
@@ -195,6 +197,8 @@ class Mission:
                 raise RecognizerDown(rec.message)
             return v
         if v.kind == BLIND:
+            self.emit("recognize", f"object {oid}: could not look ({rec.message}); no belief update",
+                      object_id=oid, found=False, error=rec.message)
             return v
         self.recognizer_failures = 0
         self.n_recognitions += 1
@@ -262,7 +266,7 @@ class Mission:
         self.emit("recognize_direct", f"object {b.id} has {b.n_depth_points} depth points "
                   f">= C_t={self.p.ct_points}: recognising from the current cloud", object_id=b.id)
         rec = self.recognize(b)
-        if not rec.failed and rec.label is None and rec.n_points == 0:
+        if (not rec.failed and rec.label is None and rec.n_points == 0) or rec.status == COULD_NOT_LOOK:
             # C_s came from the blob's latest detection, made on the way: no evidence, not a
             # failed recognition; tried again after a new view
             bb.direct_done = False

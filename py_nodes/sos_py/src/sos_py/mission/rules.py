@@ -58,6 +58,8 @@ class Look:
     label_ep: float = 1.0          # the label's EP ignoring its rule-out (when it is a query left)
     uses_far_guess: bool = True
     rb: dict = field(default_factory=dict)   # query -> P(recognised | it is q) of this look
+    blind: bool = False            # the camera gave nothing to look at (no cloud, all NaN, stale):
+                                   # no evidence, and no fault of the recognizer
 
 
 @dataclass
@@ -81,6 +83,8 @@ ERROR, BLIND, CLAIM, HINT, OTHER = "error", "blind", "claim", "hint", "other"
 
 def judge(look: Look, r: LookRules) -> Verdict:
     """The verdict of one look (see the module docstring)."""
+    if look.blind:
+        return Verdict(BLIND, recorded=False)
     if look.failed:
         return Verdict(ERROR, recorded=False)
     if look.how == DIRECT and look.label is None and look.n_points == 0:

@@ -35,8 +35,6 @@ __all__ = ["PortError", "SimConfig", "SimPorts"]
 class SimConfig:
     dt: float = 0.1                  # s, control period
     record_every_s: float = 1.0      # rosbag: images at reduced rate
-    start_free_m: float = 0.3        # m, the floor under the robot at the start is free
-    step_free_m: float = 0.2         # m, and under it at every map update
     # evaluation only, like the oracle strategy: "camera" is the real far perception; the others
     # come from ground truth (sos_py.evaluation.ground_truth)
     perception: str = "camera"
@@ -64,7 +62,6 @@ class SimPorts:
         self._frames = []            # frames captured along the last approach
         self.eval_poses = []         # (t, odom pose, true pose) at recognitions: scoring only
         self.far_scores: dict[int, list] = {}   # track id -> each far view's scores: the report
-        self.mapper.mark_free_disc(*world.odom_pose()[:2], self.cfg.start_free_m)
         self._perceive()
 
     def _make_pipelines(self, floor_params, nav_params, far_settings, near_model) -> None:
@@ -138,17 +135,17 @@ class SimPorts:
         """This step's frame to the map and the floor pipeline, rendered only if one wants it."""
         pose, t = self.w.odom_pose(), self.time()
         T = pose_matrix(*pose)
+        Ts = T @ self.w.T_base_optical
         box = []
 
         def frame():
             if not box:
                 box.append(self.w.render())
             return box[0]
-        if self.floor.considers(t, T):       # the map's gate (issue: one with the mapper's own)
+        if self.mapper.wants(Ts, T):        # the mapper's insertion gate (sos_cpp::map::Mapper)
             f = frame()
+            self.mapper.insert(f.cloud(), Ts, T)
             self._views.append(tuple(float(v) for v in pose))
-            self.mapper.insert(f.cloud(), T @ self.w.T_base_optical)
-            self.mapper.mark_free_disc(pose[0], pose[1], self.cfg.step_free_m)
             self._record_frame(f)
         pair = self.floor.next_pair(t, T, lambda: _floor_frame(frame()))
         if pair is None:
