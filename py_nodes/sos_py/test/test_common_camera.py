@@ -137,3 +137,24 @@ def test_distortion_models_by_name():
         Rectifier(cam, TUM_D + (0.0, 0.0, 0.0), model="plumb_bob")
     with pytest.raises(DistortionError, match="not supported"):
         Rectifier(cam, (0.1, 0.0, 0.0, 0.0), model="equidistant")
+
+
+@pytest.mark.parametrize("form", ["camera_info", "3x4", "3x3"])
+def test_p_as_camera_info_holds_it_or_as_a_matrix(form):
+    """camera_info.P is 12 values in a row (far_guess passes it so); a 3x4 or 3x3 matrix is the
+    same projection."""
+    from sos_py.common.camera import Rectifier
+    cam = PinholeCamera()
+    P = np.hstack([cam.K, np.zeros((3, 1))])
+    P[0, 0] = P[1, 1] = 500.0
+    given = {"camera_info": tuple(P.ravel()), "3x4": P, "3x3": P[:, :3]}[form]
+    r = Rectifier(cam, TUM_D, given)
+    assert r.rectified.fx == r.rectified.fy == 500.0 and r.rectified.cx == cam.cx
+    assert np.array_equal(r.map1, Rectifier(cam, TUM_D, P).map1)
+
+
+@pytest.mark.parametrize("P", [(500.0, 0.0, 320.0), (float("nan"),) * 12])
+def test_a_p_that_is_no_projection_is_named(P):
+    from sos_py.common.camera import DistortionError, Rectifier
+    with pytest.raises(DistortionError, match="camera_info P"):
+        Rectifier(PinholeCamera(), TUM_D, P)

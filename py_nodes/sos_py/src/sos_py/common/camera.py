@@ -124,6 +124,16 @@ def distortion_coefficients(D, model: str | None = None) -> np.ndarray:
     return d
 
 
+def projection_intrinsics(P) -> np.ndarray:
+    """The 3x3 intrinsics of camera_info's P: its 12 values as the message holds them (row-major
+    3x4), a 3x4 or a 3x3 matrix.  Raises DistortionError for anything else."""
+    a = np.asarray(P, dtype=float)
+    if a.size not in (9, 12) or not np.isfinite(a).all():
+        raise DistortionError(f"camera_info P must be 12 finite values (3x4) or a 3x3 matrix, got "
+                              f"{a.size} values")
+    return a.reshape(3, -1)[:, :3]
+
+
 class Rectifier:
     """image_proc's rectification of one camera: ``cv2.initUndistortRectifyMap(K, D, R = I, P,
     size, CV_16SC2)`` once, then ``cv2.remap`` per image, bilinear for colour and nearest for
@@ -141,7 +151,7 @@ class Rectifier:
                  min_valid: float = 0.6, max_scale: float = 3.0):
         self.camera = cam
         self.D = distortion_coefficients(D, model)
-        Pm = np.asarray(P, float)[:3, :3] if P is not None else cam.K
+        Pm = projection_intrinsics(P) if P is not None else cam.K
         self.rectified = PinholeCamera(cam.width, cam.height, float(Pm[0, 0]), float(Pm[1, 1]),
                                        float(Pm[0, 2]), float(Pm[1, 2]))
         self.identity = not self.D.any() and np.allclose(Pm, cam.K)
