@@ -55,13 +55,14 @@ class SimCamera(unittest.TestCase):
             self.msgs[topic] = self.msgs[topic][-30:]
 
     def frame_set(self, timeout=60.0):
-        """rgb, depth, points and segmentation with the same stamp."""
+        """rgb, depth, points and segmentation with the same stamp (and a camera_info: on a loaded
+        machine it can come after the frame)."""
         end = time.monotonic() + timeout
         keys = ["camera/rgb/image_raw", "camera/depth_registered/image_raw",
                 "camera/depth_registered/points", "sim_ground_truth/segmentation"]
         while time.monotonic() < end:
             with self.lock:
-                if all(k in self.msgs for k in keys) and "sim_ground_truth/objects" in self.msgs:
+                if all(k in self.msgs for k in keys + ["sim_ground_truth/objects", "camera/rgb/camera_info"]):
                     stamps = set.intersection(*[{m.header.stamp for m in self.msgs[k]} for k in keys])
                     if stamps:
                         s = max(stamps)
