@@ -126,7 +126,9 @@ bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std:
 void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
   std::string why;
   bool inserted = false;
-  if (!processCloud(*msg, &why, &inserted)) {
+  const bool processed = processCloud(*msg, &why, &inserted);
+  const bool no_tf = !processed && why.rfind("no transform", 0) == 0;
+  if (!processed) {
     // Throttled per kind of problem, so that one bad input does not hide another.
     const std::string kind = why.substr(0, why.find(' ', why.find(' ') + 1));
     const ros::WallTime now = ros::WallTime::now();
@@ -138,7 +140,10 @@ void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& ms
   }
   if (publish_every_cloud_) {
     // One map per cloud, stamped with it, for a strict lockstep: a cloud the gate kept out (or
-    // a bad one) leaves the map as it was, so the last projection goes out again.
+    // a bad one) leaves the map as it was, so the last projection goes out again. A cloud without
+    // its tf gets no map: the lockstep waits, and the simulator sends the first tick again until
+    // the mount's static tf is there (the first cloud was lost otherwise).
+    if (no_tf) return;
     if (inserted || grid_.data.empty()) {
       publish(msg->header.stamp);
     } else {

@@ -76,6 +76,29 @@ def test_a_failed_trial_makes_the_bench_exit_1(tmp_path, capsys):
     trials = [{"strategy": "greedy", "seed": 1, "trial": 0, "error": "PortError: the tool died"}]
     out = {"trials": trials, "summary": bench.summarize(trials, ["greedy"]), "wall_s_total": 3.0,
            "workers": 1, "task_s_sum": 3.0}
-    assert bench._finish(argparse.Namespace(compare=None), tmp_path / "o.json", out, 1) == 1
+    assert bench._finish(argparse.Namespace(compare=None, agree=None), tmp_path / "o.json", out, 1) == 1
     assert "1 of 1 trials failed" in capsys.readouterr().err
     assert json.loads((tmp_path / "o.json").read_text())["summary"]["greedy"] == {"trials": 0, "errors": 1}
+
+
+def _trial(path, found, strategy="full", seed=2, trial=0):
+    return {"strategy": strategy, "seed": seed, "trial": trial, "path_length_m": path,
+            "found": [{"query": q, "x": x, "y": y, "x_odom": x, "y_odom": y} for q, x, y in found]}
+
+
+@pytest.mark.parametrize("ros, agree", [
+    (_trial(15.2, [("a", 1.0, 2.0), ("b", 3.0, 1.0)]), True),
+    (_trial(16.2, [("a", 1.0, 2.0), ("b", 3.0, 1.0)]), False),     # path 6.6 % longer
+    (_trial(15.0, [("a", 1.0, 2.0)]), False),                      # one query fewer
+    (_trial(15.0, [("a", 1.0, 2.06), ("b", 3.0, 1.0)]), False),    # 6 cm off
+])
+def test_agreement_of_two_runs_trial_by_trial(ros, agree):
+    sim = _trial(15.0, [("a", 1.0, 2.0), ("b", 3.0, 1.02)])
+    ag = bench.agreement([ros], [sim, _trial(9.0, [], seed=3)])
+    assert ag["trials"] == 1 and ag["rows"][0]["agree"] is agree
+
+
+@pytest.mark.parametrize("extra", [["--perception", "true_ids"], ["--far-model", "x.npz"]])
+def test_the_ros_stack_refuses_in_process_only_options(extra, tmp_path, capsys):
+    assert bench.main(["--stack", "ros", "--json", str(tmp_path / "r.json")] + extra) == 2
+    assert "--stack ros" in capsys.readouterr().err

@@ -1,6 +1,8 @@
 """sos_py.near.answer.recognition: each status of the near recognizer as the mission reads it."""
 import pytest
 
+from sos_py.common.wire import f32
+
 from sos_py.near.answer import recognition
 
 CLASSES = ["cup", "mug", "soda_can"]
@@ -8,8 +10,9 @@ CLASSES = ["cup", "mug", "soda_can"]
 
 def test_recognized_is_the_best_over_every_class():
     r = recognition("recognized", CLASSES, [0.2, 0.7, 0.1], 812, 900, 3, 4, (1.0, 2.0, 0.05))
-    assert (r.label, r.probability, r.n_points, r.frames, r.xy) == ("mug", 0.7, 812, 3, (1.0, 2.0))
-    assert r.probabilities == {"cup": 0.2, "mug": 0.7, "soda_can": 0.1}
+    # probabilities as Recognize's float32 fields carry them, in both stacks
+    assert (r.label, r.probability, r.n_points, r.frames, r.xy) == ("mug", f32(0.7), 812, 3, (1.0, 2.0))
+    assert r.probabilities == {"cup": f32(0.2), "mug": f32(0.7), "soda_can": f32(0.1)}
     assert not r.failed and r.status == "recognized" and r.message == ""
     tie = recognition("recognized", CLASSES, [0.4, 0.4, 0.2], 500, 500, 1, 1, (0, 0))
     assert tie.label == "cup"                     # the first of equals, as sos::near argmax

@@ -59,6 +59,8 @@ def test_urdf_camera_matches_robot_yaml():
     base = BaseModel.from_yaml()
     T = link_transform(URDF.read_text(), "base_footprint", "camera_rgb_optical_frame")
     expected = optical_from_base(base.mast_height, base.tilt_deg, base.camera_x)
-    np.testing.assert_allclose(T, expected, atol=1e-4)
+    # to the last digits: the floor segmenter takes the mount from tf, the lockstep ports from
+    # robot.yaml, and a mount 3e-7 rad off (rpy 1.570796) parted their detections in 14 s
+    np.testing.assert_allclose(T, expected, atol=1e-12)
     with pytest.raises(ValueError, match="not below"):
         link_transform(URDF.read_text(), "camera_link", "base_link")

@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 from pathlib import Path
 
@@ -15,7 +16,9 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 
-from sos_msgs.msg import FindObjectsAction, FindObjectsGoal
+from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, MissionStatus
+from sos_py.mission.bench import compact_events, first_difference
+from sos_py.ros.trial import Stalled, _event, wait_result
 
 PLACE_M = 0.05
 PATH_SHARE = 0.05
@@ -38,12 +41,21 @@ class Agreement(unittest.TestCase):
         seed, trial = int(rospy.get_param("~seed")), int(rospy.get_param("~trial"))
         strategy, queries = rospy.get_param("~strategy"), rospy.get_param("~queries")
         ref = demo_report(seed, trial, strategy, queries)
+        events = []
+        rospy.Subscriber("mission_status", MissionStatus, lambda m: events.append(_event(m)), queue_size=1000)
         client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(180)), "no find_objects action server")
         client.send_goal(FindObjectsGoal(queries=queries.split(","), strategy=strategy,
                                          time_budget_s=float(rospy.get_param("~time_budget_s"))))
-        self.assertTrue(client.wait_for_result(rospy.Duration(2400)), "no result in time")
+        try:
+            wait_result(client, 2400.0)
+        except (Stalled, TimeoutError) as e:
+            self.fail(str(e))
         res = client.get_result()
+        time.sleep(1.0)                     # the last mission_status
+        diff = first_difference(compact_events(events), compact_events(ref["events"]))
+        self.parting = f"; first parting at event {diff['index']}: ROS {diff['event']}, demo " \
+            f"{diff['event_other']}" if diff else ""
         ros = {f.query: (f.position.point.x, f.position.point.y) for f in res.found}
         demo = {f["query"]: (f["x_odom"], f["y_odom"]) for f in ref["found"]}
         rospy.loginfo("agreement: ROS %s in %.2f m (%s); demo %s in %.2f m", ros, res.distance_m,
@@ -51,13 +63,13 @@ class Agreement(unittest.TestCase):
         self.assertEqual(res.message.split(":")[0], ref["status"], f"ROS: {res.message}; demo: {ref['message']}")
         if ref["status"] == "succeeded":
             self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
-        self.assertEqual(sorted(ros), sorted(demo), f"found {sorted(ros)} through ROS, {sorted(demo)} by demo")
+        self.assertEqual(sorted(ros), sorted(demo), f"found {sorted(ros)} through ROS, {sorted(demo)} by demo" + self.parting)
         for q, (x, y) in ros.items():
             dx, dy = x - demo[q][0], y - demo[q][1]
             self.assertLess((dx * dx + dy * dy) ** 0.5, PLACE_M, f"{q}: ({x:.3f}, {y:.3f}) through ROS, "
-                            f"({demo[q][0]:.3f}, {demo[q][1]:.3f}) by demo")
+                            f"({demo[q][0]:.3f}, {demo[q][1]:.3f}) by demo" + self.parting)
         self.assertLess(abs(res.distance_m - ref["path_length_m"]), PATH_SHARE * ref["path_length_m"],
-                        f"path {res.distance_m:.2f} m through ROS, {ref['path_length_m']:.2f} m by demo")
+                        f"path {res.distance_m:.2f} m through ROS, {ref['path_length_m']:.2f} m by demo" + self.parting)
 
 
 if __name__ == "__main__":

@@ -161,12 +161,12 @@
   <joint name="camera_joint" type="fixed">
     <parent link="base_link"/>
     <child link="camera_link"/>
-    <origin xyz="0.05 0 0.4398" rpy="0 0.174533 0"/>
+    <origin xyz="0.05 0 0.4398" rpy="0 0.17453292519943295 0"/>
   </joint>
   <link name="camera_rgb_optical_frame"/>
   <joint name="camera_rgb_optical_joint" type="fixed">
     <parent link="camera_link"/>
     <child link="camera_rgb_optical_frame"/>
-    <origin xyz="0 0 0" rpy="-1.570796 0 -1.570796"/>
+    <origin xyz="0 0 0" rpy="-1.5707963267948966 0 -1.5707963267948966"/>
   </joint>
 </robot>

@@ -8,3 +8,4 @@ float32 distance_m
 float32 elapsed_s
 float32 budget_s
 string message
+string data_json                   # the event's data as JSON (./sos demo's report.json events)

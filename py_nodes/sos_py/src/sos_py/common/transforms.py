@@ -35,6 +35,21 @@ def pose_matrix(x: float, y: float, yaw: float, z: float = 0.0) -> np.ndarray:
     return np.array([[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]])
 
 
+def wire_pose(x: float, y: float, yaw: float) -> tuple[float, float, float]:
+    """The planar pose as a node reads it from /odom or tf: the yaw through its quaternion (it
+    may come back an ulp off; the in-process ports see what the nodes see, up to tf2's own
+    rounding of the quaternion)."""
+    return float(x), float(y), float(Rotation.from_quat(quat_of_yaw(yaw)).as_euler("ZYX")[0])
+
+
+def wire_matrix(x: float, y: float, yaw: float) -> np.ndarray:
+    """4 x 4 of a planar pose as matrix_of builds it from the pose's tf."""
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_quat(quat_of_yaw(yaw)).as_matrix()
+    T[:3, 3] = [x, y, 0.0]
+    return T
+
+
 def planar_pose(T) -> tuple[float, float, float]:
     """(x, y, yaw) of a 4 x 4."""
     T = np.asarray(T)

@@ -2,6 +2,8 @@
 
     ./sos bench mission --seeds 1,2 --trials 5 --strategies greedy,gmm,gmm_vop,multiview,full,pomdp,oracle \
         --json out/bench_mission.json [--jobs 2] [--queries a,b,c]
+    ./sos bench mission --stack ros --seeds 2 --trials 1 --strategies full --json out/bench_ros.json \
+        [--agree out/bench_mission.json]
 
 Trials of a seed share the arena layout and differ in object yaws and start pose. Per strategy:
 ``path_length_m_mean``, ``recovery_rate`` (share of trials with every query recovered correctly),
@@ -9,6 +11,11 @@ Trials of a seed share the arena layout and differ in object yaws and start pose
 ``wall_s_mean`` and ``path_by_activity_m_mean`` (where the path went: look-around, exploration,
 viewpoints of queries and of other objects); a Markdown table beside the JSON. Trials run in
 parallel processes (lockstep simulation: results do not depend on the machine's load).
+
+``--stack ros`` runs each trial through the ROS stack instead (``search.launch lockstep:=true``
+on a roscore of its own: the nodes the robot runs, in strict lockstep with the simulator), and
+``--agree OTHER`` compares its trials with the same trials of an in-process run, trial by trial
+(found, places, path).
 """
 from __future__ import annotations
 
@@ -45,7 +52,34 @@ def parse_list(text: str, kind=int) -> list:
 KEEP = ("strategy", "seed", "trial", "status", "recovered_all", "n_correct", "false_claims",
         "object_accuracy", "path_length_m", "sim_s", "wall_s", "recognitions", "viewpoints_visited")
 # what makes two runs' trials comparable: a --resume must not mix trials run with other settings
-SETTINGS = ("queries", "perception", "camera", "budget_m", "far_model", "params")
+SETTINGS = ("queries", "perception", "camera", "budget_m", "far_model", "params", "stack")
+STACKS = ("sim", "ros")
+
+
+def compact_events(events: list[dict]) -> list[list]:
+    """[t, path m, phase, message] of every event: what --agree compares."""
+    return [[round(e["t"], 2), round(e["path_length_m"], 3), e["phase"], e["message"]] for e in events]
+
+
+def first_difference(a: list, b: list) -> dict | None:
+    """The first event where two trials' missions part (message or time), None if they do not."""
+    for i, (x, y) in enumerate(zip(a, b)):
+        if x[2:] != y[2:] or abs(x[0] - y[0]) > 0.05:
+            return {"index": i, "event": x, "event_other": y}
+    if len(a) != len(b):
+        i = min(len(a), len(b))
+        return {"index": i, "event": a[i] if i < len(a) else None, "event_other": b[i] if i < len(b) else None}
+    return None
+
+
+def ros_trial_task(seed: int, trial: int, strategy: str, queries, budget_m, camera: str | None = None) -> dict:
+    """One mission through the ROS stack (sos_py.ros.trial), in its own process."""
+    from sos_py.ros.trial import run_trial_ros
+    rep = run_trial_ros(seed, queries, strategy, trial, budget_m, camera=camera)
+    return {k: rep[k] for k in KEEP} | {"stack": "ros", "missed": [], "path_by_activity": {},
+                                         "events": compact_events(rep["events"]),
+                                         "found": [{k: f[k] for k in ("query", "correct", "x", "y", "x_odom",
+                                                                      "y_odom")} for f in rep["found"]]}
 
 
 def trial_task(seed: int, trial: int, strategy: str, queries, budget_m, far_model, perception: str,
@@ -55,9 +89,11 @@ def trial_task(seed: int, trial: int, strategy: str, queries, budget_m, far_mode
     rep = run_trial(seed, queries, strategy, None, trial, budget_m, None, far_model, bag=False,
                     picture=False, log=lambda s: None, perception=perception, camera=camera,
                     overrides=overrides)
-    return {k: rep[k] for k in KEEP} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y")}
+    return {k: rep[k] for k in KEEP} | {"found": [{k: f[k] for k in ("query", "correct", "x", "y", "x_odom",
+                                                                      "y_odom") if k in f}
                                                    for f in rep["found"]],
-                                         "missed": rep.get("missed", []),
+                                         "events": compact_events(rep["events"]),
+                                         "stack": "sim", "missed": rep.get("missed", []),
                                          "path_by_activity": rep.get("path_by_activity", {})}
 
 
@@ -120,6 +156,12 @@ def _parser() -> argparse.ArgumentParser:
     add_camera_argument(p)
     add_arguments(p, jobs=2)
     add_params_argument(p)
+    p.add_argument("--stack", default="sim", choices=STACKS,
+                   help="sim: the in-process lockstep ports (default); ros: search.launch lockstep:=true "
+                        "on a roscore per trial (needs the workspace's devel/setup.bash)")
+    p.add_argument("--agree", default=None, metavar="OTHER",
+                   help="compare each trial with the same trial of OTHER (an earlier --json, e.g. "
+                        "--stack sim): found, places (0.05 m) and path (5 %%)")
     p.add_argument("--json", default=None, help="output JSON (a .md table is written beside it); "
                    "rewritten as each trial arrives")
     p.add_argument("--resume", default=None, metavar="OUT",
@@ -161,6 +203,9 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     bad_exec = check_arguments(a)
     if bad_exec:
         raise ValueError(bad_exec)
+    if a.stack == "ros" and (a.perception != "camera" or a.params or a.far_model):
+        raise ValueError("--stack ros runs the nodes as launched: --perception, --params and --far-model "
+                         "are for the in-process stack (set them in the launch files' YAML instead)")
     seeds, strategies = parse_list(a.seeds), parse_list(a.strategies, str)
     bad = [s for s in strategies if s not in STRATEGIES]
     if bad or not strategies or not seeds or not 1 <= a.trials <= MAX_TRIALS or min(seeds) < 0:
@@ -179,7 +224,7 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     from sos_py.sim.camera_model import KinectRealism, camera_choice
     camera = "realistic" if KinectRealism.from_yaml(camera_choice(a.camera)).enabled else "ideal"
     settings = {"queries": queries, "perception": a.perception, "camera": camera, "budget_m": a.budget_m,
-                "far_model": a.far_model, "params": overrides}
+                "far_model": a.far_model, "params": overrides, "stack": a.stack}
     return settings, seeds, strategies, queries, overrides
 
 
@@ -246,11 +291,7 @@ def main(argv: list[str]) -> int:
     have = {(t["strategy"], t["seed"], t["trial"]) for t in done}
     order = {(st, s, t): i for i, (st, s, t) in enumerate((st, s, t) for st in strategies for s in seeds
                                                            for t in range(a.trials))}
-    tasks = [Task(f"{st}-s{s}-t{t}", "sos_py.mission.bench:trial_task",
-                  {"seed": s, "trial": t, "strategy": st, "queries": queries, "budget_m": a.budget_m,
-                   "far_model": a.far_model, "perception": a.perception, "overrides": overrides,
-                   "camera": a.camera})
-             for (st, s, t) in order if (st, s, t) not in have]
+    tasks = [_task(a, st, s, t, queries, overrides) for (st, s, t) in order if (st, s, t) not in have]
     trials = [t for t in done if (t["strategy"], t["seed"], t["trial"]) in order]
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
@@ -272,6 +313,55 @@ def main(argv: list[str]) -> int:
     out |= {"wall_s_total": round(time.time() - t0, 1), "jobs": a.jobs, "scheduler": a.scheduler,
             "workers": workers, "task_s_sum": round(sum(t.get("task_s", 0.0) for t in ran), 1)}
     return _finish(a, path, out, len(ran))
+
+
+def _task(a, strategy: str, seed: int, trial: int, queries, overrides) -> Task:
+    args = {"seed": seed, "trial": trial, "strategy": strategy, "queries": queries, "budget_m": a.budget_m,
+            "camera": a.camera}
+    if a.stack == "ros":
+        return Task(f"ros-{strategy}-s{seed}-t{trial}", "sos_py.mission.bench:ros_trial_task", args)
+    return Task(f"{strategy}-s{seed}-t{trial}", "sos_py.mission.bench:trial_task",
+                args | {"far_model": a.far_model, "perception": a.perception, "overrides": overrides})
+
+
+def _place_diff(f: dict, g: dict) -> float:
+    """Distance of two finds, in odom (what the robot claimed) when both have it."""
+    k = ("x_odom", "y_odom") if all(k in f and k in g for k in ("x_odom", "y_odom")) else ("x", "y")
+    return ((f[k[0]] - g[k[0]]) ** 2 + (f[k[1]] - g[k[1]]) ** 2) ** 0.5
+
+
+def agreement(trials: list[dict], other: list[dict], place_m: float = 0.05, path_share: float = 0.05) -> dict:
+    """Trial-by-trial agreement of two runs of the same missions (e.g. ROS stack vs in-process):
+    the same queries found, within ``place_m`` of each other, paths within ``path_share``."""
+    theirs = {(t["strategy"], t["seed"], t["trial"]): t for t in other if "error" not in t}
+    rows = []
+    for t in trials:
+        o = theirs.get((t["strategy"], t["seed"], t["trial"]))
+        if o is None or "error" in t:
+            continue
+        mine, them = {f["query"]: f for f in t["found"]}, {f["query"]: f for f in o["found"]}
+        place = max((_place_diff(f, them[q]) for q, f in mine.items() if q in them), default=0.0)
+        dpath = t["path_length_m"] - o["path_length_m"]
+        ok = sorted(mine) == sorted(them) and place <= place_m and abs(dpath) <= path_share * o["path_length_m"]
+        diff = first_difference(t.get("events", []), o.get("events", []))
+        rows.append({"strategy": t["strategy"], "seed": t["seed"], "trial": t["trial"], "agree": ok,
+                     "first_difference": diff,
+                     "found": sorted(mine), "found_other": sorted(them), "place_diff_m": round(place, 3),
+                     "path_m": t["path_length_m"], "path_other_m": o["path_length_m"]})
+    return {"trials": len(rows), "agree": sum(r["agree"] for r in rows), "rows": rows}
+
+
+def _agree_lines(ag: dict, other: str) -> list[str]:
+    lines = [f"bench mission: {ag['agree']} of {ag['trials']} trials agree with {other}"]
+    for r in ag["rows"]:
+        lines.append(f"  {r['strategy']:>9} seed {r['seed']} trial {r['trial']}: "
+                     f"{'agree' if r['agree'] else 'DIFFER'}: found {','.join(r['found']) or '-'} vs "
+                     f"{','.join(r['found_other']) or '-'}, places within {r['place_diff_m']:.3f} m, "
+                     f"path {r['path_m']:.2f} vs {r['path_other_m']:.2f} m")
+        d = r.get("first_difference")
+        if d:
+            lines.append(f"      first parting at event {d['index']}: {d['event']} vs {d['event_other']}")
+    return lines
 
 
 def _run(a, tasks: list, trials: list, save) -> tuple[list, int]:
@@ -298,6 +388,15 @@ def _finish(a, path: Path, out: dict, n_ran: int) -> int:
         # missions running at once on average; the speed-up needs a run of the same missions
         out["concurrency"] = round(out["task_s_sum"] / out["wall_s_total"], 2)
     note = _compare(a.compare, out) if a.compare else ""
+    agree_lines = []
+    if a.agree:
+        try:
+            other = json.loads(Path(a.agree).read_text()).get("trials", [])
+        except (OSError, ValueError) as e:
+            print(f"sos bench mission: --agree {a.agree}: cannot read it ({e})", file=sys.stderr)
+            return 2
+        out["agreement"] = agreement(out["trials"], other) | {"other": a.agree}
+        agree_lines = _agree_lines(out["agreement"], a.agree)
     _write(path, out)
     md = table(out["summary"])
     path.with_suffix(".md").write_text(md + "\n")
@@ -306,6 +405,8 @@ def _finish(a, path: Path, out: dict, n_ran: int) -> int:
           f"{out['wall_s_total']:.0f} s on {out['workers']} worker(s)" + (
               f", {out['concurrency']:.2f} running at once on average (their processes' wall times add up "
               f"to {out['task_s_sum']:.0f} s)" if "concurrency" in out else "") + note)
+    for line in agree_lines:
+        print(line)
     errors = [t for t in out["trials"] if "error" in t]
     if errors:
         print(f"bench mission: {len(errors)} of {len(out['trials'])} trials failed (see above)", file=sys.stderr)

@@ -38,10 +38,10 @@ def _close(server):
 class MapPort:
     """An OctoMap kept alive in one ``octomap_mapper_tool serve`` process per mission.
 
-    ``bounds`` (x0, y0, x1, y1) fix the grid; other arguments override the parameter file
+    ``bounds`` (x0, y0, x1, y1) fix the grid (None: the parameter file's, as the node); other arguments override the parameter file
     (``params``, default the sos_cpp package's config/octomap_mapper.yaml) when given."""
 
-    def __init__(self, bounds, resolution: float | None = None, max_range: float | None = None,
+    def __init__(self, bounds=None, resolution: float | None = None, max_range: float | None = None,
                  floor_max_z: float | None = None, stride: int | None = None, tool: str | None = None,
                  params=None):
         from sos_py.nav.maptool import MapServer, find_tool, map_options

@@ -101,6 +101,7 @@ class BagRecorder:
         m.n_candidates = int(len(ev.data.get("candidates", [])))
         m.distance_m, m.elapsed_s, m.budget_s = ev.path_length_m, ev.t, budget_s
         m.message = ev.message
+        m.data_json = json.dumps(ev.data)
         self.write("/mission/status", m, ev.t)
         if ev.phase == "recognize" and ev.data.get("found"):
             self.write("/mission/found", m.found[-1], ev.t)

@@ -25,6 +25,7 @@ import numpy as np
 from sos_py.floor.pipeline import Frame as FloorFrame
 from sos_py.nav.grid import Grid
 from sos_py.sim.kinematics import pose_matrix
+from sos_py.common.transforms import wire_matrix, wire_pose
 
 from .model import NavOutcome, PortError, Recognition, blob_from
 
@@ -56,12 +57,14 @@ class SimPorts:
         self.far_model = far_model
         self._make_pipelines(floor_params, nav_params, far_settings, near_model)
         self.travelled = 0.0
-        self.path = [tuple(world.odom_pose())]
+        self.path = [self._odom()]
         self._views = []
         self._last_record = -1e9
         self._frames = []            # frames captured along the last approach
         self.eval_poses = []         # (t, odom pose, true pose) at recognitions: scoring only
         self.far_scores: dict[int, list] = {}   # track id -> each far view's scores: the report
+        if self.w.time_ns == 0:
+            self.w.step(0.0, 0.0, self.cfg.dt)    # the first tick is one still step in: as the simulator node's
         self._perceive()
 
     def _make_pipelines(self, floor_params, nav_params, far_settings, near_model) -> None:
@@ -76,9 +79,10 @@ class SimPorts:
                                    PipelineParams.from_floor(floor_params))
         self.guesser = FarGuesser(self.far_model, self.queries, **far_settings)
         self.navigator = Navigator(nav_params)
-        x0, y0, x1, y1 = self.w.arena.bounds
-        # the map covers the room plus a margin; its size is not knowledge of the objects
-        self.mapper = MapPort((x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0), floor_max_z=0.025)
+        # the octomap_mapper node's map, parameters and extent (octomap_mapper.yaml): the same
+        # grid cells as the robot's, whatever the room (an arena-sized grid put its cells on other
+        # coordinates and the plans parted from the ROS stack's by 1e-15 m, then by metres)
+        self.mapper = MapPort(None)
         self.recognizer = NearPort(near_model)
         self.truth_perception = None
         if self.cfg.perception != "camera":
@@ -88,8 +92,12 @@ class SimPorts:
                                                    floor_params.localization_depth_max_m)
 
     # --------------------------------------------------------------- state
+    def _odom(self) -> tuple[float, float, float]:
+        """The odometry pose as the nodes read it from /odom and tf (wire_pose)."""
+        return wire_pose(*self.w.odom_pose())
+
     def robot_pose(self):
-        return tuple(float(v) for v in self.w.odom_pose())
+        return self._odom()
 
     def views(self):
         return list(self._views)
@@ -114,7 +122,7 @@ class SimPorts:
             self.recorder.publish(kind, data, self.time())
 
     def T_map_optical(self):
-        return pose_matrix(*self.w.odom_pose()) @ self.w.T_base_optical
+        return wire_matrix(*self.w.odom_pose()) @ self.w.T_base_optical
 
     @property
     def tracker(self):
@@ -133,8 +141,8 @@ class SimPorts:
 
     def _perceive(self) -> None:
         """This step's frame to the map and the floor pipeline, rendered only if one wants it."""
-        pose, t = self.w.odom_pose(), self.time()
-        T = pose_matrix(*pose)
+        pose, t = self._odom(), self.time()
+        T = wire_matrix(*self.w.odom_pose())
         Ts = T @ self.w.T_base_optical
         box = []
 
@@ -182,9 +190,9 @@ class SimPorts:
 
     # --------------------------------------------------------------- motion
     def _step(self, v, w) -> None:
-        before = self.w.odom_pose()
+        before = self._odom()
         self.w.step(v, w, self.cfg.dt)
-        after = self.w.odom_pose()
+        after = self._odom()
         self.travelled += math.hypot(after[0] - before[0], after[1] - before[1])
         if math.hypot(after[0] - self.path[-1][0], after[1] - self.path[-1][1]) > 0.05:
             self.path.append(tuple(after))
@@ -197,7 +205,8 @@ class SimPorts:
         nav = self.navigator
         g = self.mapper.grid()
         nav.set_grid(g)
-        st = nav.start(pose[:2], pose[2] if len(pose) > 2 else None, self.w.odom_pose(), self.time())
+        goal_yaw = wire_pose(0.0, 0.0, pose[2])[2] if len(pose) > 2 else None   # the goal's quaternion
+        st = nav.start(pose[:2], goal_yaw, self._odom(), self.time())
         if st != NavStatus.ACTIVE:
             return NavOutcome(False, nav.message)
         while True:
@@ -207,7 +216,7 @@ class SimPorts:
             if self.mapper.grid() is not g:
                 g = self.mapper.grid()
                 nav.set_grid(g)
-            r = nav.step(self.w.odom_pose(), self.time(), self.cfg.dt)
+            r = nav.step(self._odom(), self.time(), self.cfg.dt)
             if r.status != NavStatus.ACTIVE:
                 if self.floor.pending:      # one more frame, so the pair is not lost
                     self._step(0.0, 0.0)

@@ -13,6 +13,7 @@ Statuses (sos_msgs/RecognitionResult STATUS_*, sos::near::toString(NearStatus)):
 """
 from __future__ import annotations
 
+from sos_py.common.wire import f32
 from sos_py.mission.model import Recognition
 
 RECOGNIZED, NO_OBJECT, NO_DEPTH, COULD_NOT_LOOK, ERROR = (
@@ -30,7 +31,7 @@ def recognition(status: str, classes, probabilities, n_points: int = 0, n_return
         return Recognition(None, 0.0, message=f"unknown near recognizer status {status!r}: {message}",
                            failed=True, status=ERROR)
     if status == RECOGNIZED:
-        probs = {str(c): float(p) for c, p in zip(classes, probabilities)}
+        probs = {str(c): f32(p) for c, p in zip(classes, probabilities)}   # as Recognize carries them
         if not probs or centroid is None:
             return Recognition(None, 0.0, message="a recognition without probabilities or centroid",
                                failed=True, status=ERROR)

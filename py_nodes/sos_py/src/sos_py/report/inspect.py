@@ -14,6 +14,8 @@ import math
 import sys
 from pathlib import Path
 
+from sos_py.common.wire import decimal_of_f32
+
 
 def _yaw(q) -> float:
     return 2.0 * math.atan2(q.z, q.w)
@@ -55,7 +57,7 @@ def read_bag(path: Path) -> dict:
                                           "t": ts})
             elif topic == "/map":
                 d["grid"] = {"data": list(msg.data), "width": msg.info.width, "height": msg.info.height,
-                             "resolution": msg.info.resolution, "origin_x": msg.info.origin.position.x,
+                             "resolution": decimal_of_f32(msg.info.resolution), "origin_x": msg.info.origin.position.x,
                              "origin_y": msg.info.origin.position.y}
             elif topic.endswith("image_raw") and msg.encoding == "rgb8":
                 d["image"] = (msg.height, msg.width, bytes(msg.data))

@@ -105,3 +105,13 @@ def far_summary_of(m: ExistenceBelief) -> FarSummary | None:
             out.yaw_bins[qb.query] = np.asarray(qb.yaw_bins, float)
             out.yaw_belief[qb.query] = np.asarray(qb.yaw_belief, float)
     return out
+
+
+def stamp_of(seconds: float):
+    """The rospy.Time of a time a node read from the clock (rospy.get_time()), to the nanosecond:
+    rospy.Time.from_sec truncates, and 1.2 s came back as 1.199999999 s, a tf lookup between two
+    ticks (an interpolated pose 5e-11 m off the tick's)."""
+    import rospy
+
+    from sos_py.common.clock import ns_of_s, stamp_parts
+    return rospy.Time(*stamp_parts(ns_of_s(seconds)))

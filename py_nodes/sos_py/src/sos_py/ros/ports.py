@@ -24,6 +24,8 @@ from sos_msgs.msg import CvopGrid, ExistenceBeliefArray, FloorObjectArray, Groun
 from sos_msgs.msg import ViewpointArray
 from sos_msgs.srv import Recognize, RecognizeRequest
 from std_srvs.srv import Trigger
+from sos_py.common.wire import decimal_of_f32
+from sos_py.ros.tfwait import lookup_at
 from sos_py.common.transforms import quat_of_yaw, yaw_of
 from sos_py.mission.model import NavOutcome, Recognition, blob_from
 from sos_py.mission.record import build_msgs
@@ -31,7 +33,7 @@ from sos_py.near.answer import ERROR, recognition
 from sos_py.nav.grid import Grid
 
 from .lockstep import Inputs
-from .messages import far_summary_of, track_of
+from .messages import far_summary_of, stamp_of, track_of
 
 INPUTS = ("detections", "beliefs", "map", "odom")
 
@@ -84,7 +86,7 @@ class RosPorts:
     def _on_map(self, msg):
         if abs(yaw_of(msg.info.origin.orientation)) > 1e-3:
             rospy.logwarn_throttle(30, "map origin is rotated; the mission assumes an axis-aligned grid")
-        g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, msg.info.resolution,
+        g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, decimal_of_f32(msg.info.resolution),
                            msg.info.origin.position.x, msg.info.origin.position.y)
         with self.lock:
             self._grid = g
@@ -120,7 +122,7 @@ class RosPorts:
         """Lockstep: one control period standing still, and wait for its inputs."""
         t = rospy.get_time()
         cmd = TwistStamped()
-        cmd.header.stamp = rospy.Time.from_sec(t)
+        cmd.header.stamp = stamp_of(t)
         self.step_pub.publish(cmd)
         if self.inputs.wait_past(t, self.lockstep_timeout, rospy.is_shutdown) is None:
             rospy.logwarn("executive: lockstep: no tick after %.2f s", t)
@@ -160,7 +162,7 @@ class RosPorts:
 
     def _pose_or_none(self, timeout_s: float = 0.2):
         try:
-            t = self.tf.lookup_transform(self.map_frame, self.base_frame, rospy.Time(0), rospy.Duration(timeout_s))
+            t = lookup_at(self.tf, self.map_frame, self.base_frame, rospy.Time(0), timeout_s)
         except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
             return None
         tr = t.transform

@@ -6,6 +6,7 @@ Run in a fresh process per trial (the benchmark does): rospy may be initialised 
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -15,6 +16,11 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+
+
+# what a trial's bag holds: the mission's decisions and the far stage's inputs and outputs
+BAG_TOPICS = ("/mission_status", "/detections", "/beliefs", "/odom", "/map", "/viewpoints",
+              "/plan", "/recognitions", "/tf", "/tf_static", "/clock", "/lockstep/step")
 
 
 def free_port() -> int:
@@ -84,8 +90,10 @@ def _stop(*procs) -> None:
 
 
 def run_trial_ros(seed: int, queries, strategy: str = "full", trial: int = 0, budget_m: float | None = None,
-                  budget_s: float = 900.0, camera: str | None = None, timeout_s: float = 3600.0) -> dict:
-    """The trial's report (the keys ``./sos bench mission`` keeps) through the ROS stack."""
+                  budget_s: float = 900.0, camera: str | None = None, timeout_s: float = 3600.0,
+                  bag: str | None = None) -> dict:
+    """The trial's report (the keys ``./sos bench mission`` keeps) through the ROS stack;
+    ``bag``: a path to ``rosbag record`` the mission's topics (BAG_TOPICS) into."""
     from sos_py.sim.arena import DEFAULT_QUERIES
     queries = list(queries or DEFAULT_QUERIES)
     port = free_port()
@@ -93,20 +101,50 @@ def run_trial_ros(seed: int, queries, strategy: str = "full", trial: int = 0, bu
     t_wall = time.time()
     master, stack = _launch(seed, trial, strategy, queries, budget_m, port, log_path, camera)
     os.environ.update(ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_HOSTNAME="127.0.0.1")
+    rec = subprocess.Popen(["rosbag", "record", "-O", str(bag), *BAG_TOPICS], stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, start_new_session=True) if bag else None
     try:
         return _mission(seed, trial, strategy, queries, budget_s, timeout_s, t_wall, log_path)
     finally:
-        _stop(stack, master)
+        _stop(*([rec] if rec else []), stack, master)
+
+
+class Stalled(RuntimeError):
+    """The ROS stack stopped advancing (in a strict lockstep the clock stands still)."""
+
+
+def wait_result(client, timeout_s: float, stall_s: float = 120.0, poll_s: float = 0.2) -> None:
+    """Wait in wall time for an actionlib goal's end (its wait_for_result counts in sim time,
+    which never ends when a lockstep stalls); raise Stalled naming the simulated time at which
+    the clock stopped for ``stall_s``, TimeoutError after ``timeout_s``."""
+    import rospy
+    from actionlib import SimpleGoalState
+    end = time.monotonic() + timeout_s
+    last_t, last_change = rospy.get_time(), time.monotonic()
+    while client.simple_state != SimpleGoalState.DONE:
+        now = time.monotonic()
+        if rospy.is_shutdown():
+            raise RuntimeError("rospy shut down while waiting for the result")
+        if now > end:
+            raise TimeoutError(f"no result in {timeout_s:.0f} s (simulated time {rospy.get_time():.1f} s)")
+        t = rospy.get_time()
+        if t != last_t:
+            last_t, last_change = t, now
+        elif now - last_change > stall_s:
+            raise Stalled(f"the ROS stack stalled: the simulated clock stood at {t:.2f} s for {stall_s:.0f} s")
+        time.sleep(poll_s)
 
 
 def _mission(seed, trial, strategy, queries, budget_s, timeout_s, t_wall, log_path) -> dict:
     import actionlib
     import rospy
 
-    from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, GroundTruthObjectArray
+    from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, GroundTruthObjectArray, MissionStatus
     from sos_py.report.summary import score
     rospy.init_node(f"sos_bench_trial_{os.getpid()}", anonymous=False, disable_signals=True)
     drift = _Drift()
+    events = []
+    rospy.Subscriber("mission_status", MissionStatus, lambda m: events.append(_event(m)), queue_size=1000)
     client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
     if not client.wait_for_server(rospy.Duration(300)):
         raise RuntimeError(f"the ROS stack did not start (no find_objects server); see {log_path}")
@@ -119,8 +157,10 @@ def _mission(seed, trial, strategy, queries, budget_s, timeout_s, t_wall, log_pa
                 claimed[q] = drift.snapshot()
     client.send_goal(FindObjectsGoal(queries=queries, strategy=strategy, time_budget_s=budget_s),
                      feedback_cb=feedback)
-    if not client.wait_for_result(rospy.Duration(timeout_s)):
-        raise RuntimeError(f"no FindObjects result in {timeout_s:.0f} s; see {log_path}")
+    try:
+        wait_result(client, timeout_s)
+    except (Stalled, TimeoutError) as e:
+        raise RuntimeError(f"FindObjects: {e}; see {log_path}") from None
     res = client.get_result()
     truth = [{"id": int(o.id), "class_name": o.class_name, "x": o.pose.position.x, "y": o.pose.position.y}
              for o in truth_msg.objects]
@@ -135,4 +175,14 @@ def _mission(seed, trial, strategy, queries, budget_s, timeout_s, t_wall, log_pa
             "message": res.message, "queries": queries, "found": found, **summary,
             "path_length_m": round(float(res.distance_m), 3), "sim_s": round(float(res.elapsed_s), 2),
             "wall_s": round(time.time() - t_wall, 2), "recognitions": None, "viewpoints_visited": None,
-            "log": str(log_path)}
+            "events": events, "log": str(log_path)}
+
+
+def _event(m) -> dict:
+    """A mission_status message as ./sos demo's report.json holds the event."""
+    try:
+        data = json.loads(m.data_json) if m.data_json else {}
+    except ValueError:
+        data = {"data_json": m.data_json}
+    return {"phase": m.phase, "message": m.message, "t": float(m.elapsed_s),
+            "path_length_m": float(m.distance_m), "data": data}

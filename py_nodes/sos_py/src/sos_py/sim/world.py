@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from sos_py.common.clock import ns_of_s, seconds_of_ns
 from sos_py.common.camera import PinholeCamera, kinect, optical_from_base
 
 from . import kinematics, meshes, sensor, textures
@@ -159,6 +160,7 @@ class World:
         self.kinect = kinect_model or KinectModel.from_yaml()
         self.odom_noise = odom_noise if odom_noise is not None else OdomNoise()
         self.rng = np.random.default_rng(seed)     # odometry noise; sensor noise is per frame time
+        self.time_ns = 0               # the clock, on ROS stamps' nanosecond grid (common.clock)
         self.time = 0.0
         self._pb = connect_direct()
         self._vis_cache: dict[str, tuple[int, int]] = {}
@@ -371,7 +373,8 @@ class World:
             self._pose, v, w, dt, self.base.radius, self._obstacles)
         self._pose = pose
         self._odom = kinematics.odom_update(self._odom, dist, turned, self.odom_noise, self.rng)
-        self.time += dt
+        self.time_ns += ns_of_s(dt)
+        self.time = seconds_of_ns(self.time_ns)
         if hit is not None:
             self._vel = (0.0, 0.0)
         else:
