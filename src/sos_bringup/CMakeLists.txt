@@ -10,6 +10,7 @@ if(CATKIN_ENABLE_TESTING)
   # Every whole-stack test in test/ (the workspace's top-level test folder) runs in CI.
   file(GLOB WHOLE_STACK_TESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} test/*.test)
   # mission_sim.test (one whole mission through search.launch, about 3 min) is among them.
+  # So is agreement.test: the ROS stack in strict lockstep against ./sos demo on one trial (~6 min).
   foreach(t ${WHOLE_STACK_TESTS})
     add_rostest(${t})
   endforeach()

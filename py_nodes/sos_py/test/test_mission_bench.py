@@ -102,3 +102,11 @@ def test_agreement_of_two_runs_trial_by_trial(ros, agree):
 def test_the_ros_stack_refuses_in_process_only_options(extra, tmp_path, capsys):
     assert bench.main(["--stack", "ros", "--json", str(tmp_path / "r.json")] + extra) == 2
     assert "--stack ros" in capsys.readouterr().err
+
+
+def test_first_difference_counts_time_from_each_missions_start():
+    ros = [[0.0, 0.0, "detect", "start"], [14.4, 0.88, "detect", "far"], [15.0, 0.9, "recognize", "x"]]
+    sim = [[0.1, 0.0, "detect", "start"], [14.5, 0.88, "detect", "far"], [15.1, 0.9, "recognize", "y"]]
+    d = bench.first_difference(ros, sim)
+    assert d["index"] == 2 and d["event"][3] == "x"
+    assert bench.first_difference(ros[:2], sim[:2]) is None

@@ -26,6 +26,8 @@
     <arg name="trial" value="$(arg trial)"/>
     <arg name="noise_seed" value="$(eval arg('seed') * 1000 + arg('trial'))"/>
     <arg name="strict_lockstep" value="$(arg lockstep)"/>
+    <!-- every perception output of a tick before the next one: what the in-process ports do -->
+    <arg if="$(arg lockstep)" name="lockstep_barrier" value="detections,beliefs,map"/>
     <arg name="ideal_camera" value="$(arg ideal_camera)"/>
     <arg name="queries" value="$(arg queries)"/>
     <arg name="cmd_vel" value="$(arg cmd_vel)"/>

@@ -13,6 +13,7 @@
   <arg name="rate" default="10.0" doc="frames per simulated second"/>
   <arg name="lockstep_wait_for" default="" doc="in lockstep, wait for a message on this topic before each frame (e.g. cmd_vel)"/>
   <arg name="strict_lockstep" default="false" doc="one control period per lockstep/step request (sos_py/ros/lockstep.py)"/>
+  <arg name="lockstep_barrier" default="" doc="strict lockstep: topics that must have a message of a tick before it advances"/>
   <arg name="trial" default="0" doc="trial of the seed: other object yaws and start pose"/>
   <arg name="noise_seed" default="0" doc="seed of the sensor and odometry noise (./sos demo: seed * 1000 + trial)"/>
   <arg name="gui" default="false" doc="start rviz with rviz/sim.rviz"/>
@@ -35,6 +36,7 @@
     <param name="rate" value="$(arg rate)"/>
     <param name="lockstep_wait_for" value="$(arg lockstep_wait_for)"/>
     <param name="strict_lockstep" value="$(arg strict_lockstep)"/>
+    <param name="lockstep_barrier" value="$(arg lockstep_barrier)"/>
     <param name="trial" value="$(arg trial)"/>
     <param name="noise_seed" value="$(arg noise_seed)"/>
     <param if="$(eval ideal_camera != '')" name="camera/ideal" value="$(arg ideal_camera)"/>

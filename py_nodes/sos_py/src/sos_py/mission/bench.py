@@ -62,9 +62,12 @@ def compact_events(events: list[dict]) -> list[list]:
 
 
 def first_difference(a: list, b: list) -> dict | None:
-    """The first event where two trials' missions part (message or time), None if they do not."""
+    """The first event where two trials' missions part (message or time since the mission's
+    start: the ROS stack counts from the goal, the ports from the simulator's start), None if
+    they do not."""
+    ta, tb = (a[0][0] if a else 0.0), (b[0][0] if b else 0.0)
     for i, (x, y) in enumerate(zip(a, b)):
-        if x[2:] != y[2:] or abs(x[0] - y[0]) > 0.05:
+        if x[2:] != y[2:] or abs((x[0] - ta) - (y[0] - tb)) > 0.05:
             return {"index": i, "event": x, "event_other": y}
     if len(a) != len(b):
         i = min(len(a), len(b))
