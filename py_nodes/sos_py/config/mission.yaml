@@ -27,6 +27,8 @@ mission:
   coverage_range_m: 4.0     # m, floor counts as searched once seen from this near (0 = map frontiers only)
   look_around: true         # six headings at the start, a short drive along each: far detection all around
   look_around_step_m: 0.15  # m, drive per heading (the floor segmenter needs parallax)
+  blind_retries: 2          # looks again after a look the camera could not make (all NaN facing a wall, no cloud)
+  blind_backoff_m: 0.4      # m, backing off from the object before each of those looks
   max_recognizer_failures: 3 # recognizer errors in a row (no model, no cloud) that end the mission
   min_blob_views: 1         # views before a blob is trusted as an object
   max_iterations: 200       # decision points per mission (safety net)

@@ -258,6 +258,63 @@ def test_empty_direct_look_is_no_evidence_and_is_tried_again_after_a_new_view():
     assert ports.recognized == [1, 1] and m.found[0].how == "direct"
 
 
+class BlindCamera(FakePorts):
+    """A camera that gives no usable cloud (all NaN: a wall closer than its minimum range) until
+    the robot has moved ``blind_until_m`` from where it was at the first look."""
+    blind_until_m = 0.3
+
+    def recognize(self, oid, xy, queries):
+        if not hasattr(self, "first"):
+            self.first = self.pose
+        if math.hypot(self.pose[0] - self.first[0], self.pose[1] - self.first[1]) < self.blind_until_m:
+            self.recognized.append(oid)
+            return Recognition(None, 0.0, {}, 0, 1, None, "no finite point in 1 frame(s) (all NaN or empty)",
+                               failed=True, status="could_not_look")
+        return super().recognize(oid, xy, queries)
+
+
+@pytest.mark.parametrize("how,n_points,ct", [("direct", 2000, 900), ("viewpoint", 0, 400)])
+def test_a_blind_look_backs_off_and_looks_again(how, n_points, ct):
+    # a direct look, or a look from a viewpoint, the camera could not make: the mission backs
+    # off and looks again at once; no recognizer failure counted
+    ports = BlindCamera({1: ("shampoo_bottle", 2.0, 1.5)}, {1: {"shampoo_bottle": 0.9}}, n_points=n_points)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=ct, look_around=False)
+    assert res.status == "succeeded", res.message
+    assert res.found[0].how == how
+    assert m.recognizer_failures == 0
+    assert ports.recognized == [1, 1]
+    back = [e for e in res.events if "backed off" in e.message]
+    assert len(back) == 1 and "all NaN" in back[0].message
+
+
+def test_a_blind_look_backs_off_straight_away_from_the_object_blind_retries_times():
+    ports = BlindCamera({1: ("shampoo_bottle", 2.0, 1.5)}, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
+    ports.blind_until_m = 100.0                  # blind wherever it goes
+    m = Mission(ports, ["shampoo_bottle"], MissionParams(strategy="full", ct_points=900, blind_retries=2,
+                                                         blind_backoff_m=0.4), vops())
+    m.direct_recognitions(ports.blobs())
+    assert ports.recognized == [1, 1, 1]
+    assert m.recognizer_failures == 0 and m.remaining == ["shampoo_bottle"]
+    backs = [g for g in ports.goals if math.hypot(g[0], g[1]) > 1e-9]
+    assert [round(math.hypot(g[0] - 2.0, g[1] - 1.5), 6) for g in backs] == [2.9, 2.9, 3.3, 3.3]
+    assert all(abs(math.remainder(g[2] - math.atan2(1.5 - g[1], 2.0 - g[0]), 2 * math.pi)) < 1e-9 for g in backs)
+
+
+def test_a_blind_look_that_cannot_back_off_straight_tries_to_the_side():
+    class Walled(BlindCamera):
+        def navigate_to(self, pose, stop):
+            if abs(math.atan2(pose[1], pose[0]) - math.atan2(-1.5, -2.0)) < 1e-6:   # behind: a wall
+                return NavOutcome(False, "no path")
+            return super().navigate_to(pose, stop)
+    ports = Walled({1: ("shampoo_bottle", 2.0, 1.5)}, {1: {"shampoo_bottle": 0.9}}, n_points=2000)
+    m, res = run(ports, ["shampoo_bottle"], "full", ct_points=900, look_around=False)
+    assert res.status == "succeeded" and ports.recognized == [1, 1]
+    side = [g for g in ports.goals if math.hypot(g[0], g[1]) > 1e-9][0]
+    assert math.hypot(side[0], side[1]) == pytest.approx(0.4)
+    assert abs(math.degrees(math.remainder(math.atan2(side[1], side[0]) - math.atan2(-1.5, -2.0),
+                                           2 * math.pi))) == pytest.approx(45.0)
+
+
 def test_direct_look_giving_a_query_weight_makes_a_low_ep_blob_a_candidate():
     class Unsure(FakePorts):
         def recognize(self, oid, xy, queries):

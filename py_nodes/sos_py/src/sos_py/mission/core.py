@@ -265,7 +265,7 @@ class Mission:
         bb.direct_done = True
         self.emit("recognize_direct", f"object {b.id} has {b.n_depth_points} depth points "
                   f">= C_t={self.p.ct_points}: recognising from the current cloud", object_id=b.id)
-        rec = self.recognize(b)
+        rec = self.look(b)
         if (not rec.failed and rec.label is None and rec.n_points == 0) or rec.status == COULD_NOT_LOOK:
             # C_s came from the blob's latest detection, made on the way: no evidence, not a
             # failed recognition; tried again after a new view
@@ -306,7 +306,7 @@ class Mission:
             b = blobs_by_id.get(obj) or Blob(obj, *visit.pose[:2])
             self.emit("recognize", f"recognising object {obj} as one of {', '.join(self.remaining)}",
                       object_id=int(obj))
-            rec = self.recognize(b)
+            rec = self.look(b)
             v = self.judge_look(b, rec, VIEWPOINT, visit.rb.get(obj, {}), self.ports.robot_pose())
             out[obj] = v.kind == CLAIM
             if not self.strategy.uses_far_guess:
@@ -329,6 +329,34 @@ class Mission:
         rx, ry, _ = self.ports.robot_pose()
         self.ports.navigate_to((rx, ry, math.atan2(b.y - ry, b.x - rx)), lambda: False)
         return self.ports.recognize(b.id, (b.x, b.y), list(self.remaining))
+
+    def look(self, b: Blob):
+        """``recognize(b)``; a look the camera could not make (no usable cloud: all NaN when it
+        faces a wall too close, none, stale) backs off and looks again, ``blind_retries`` times."""
+        rec = self.recognize(b)
+        for _ in range(self.p.blind_retries):
+            if rec.status != COULD_NOT_LOOK or self.stop():
+                break
+            moved = self.back_off(b)
+            self.emit("recognize", f"object {b.id}: could not look ({rec.message}); "
+                      + (f"backed off {moved:.2f} m" if moved > 0.02 else "could not back off")
+                      + ", looking again", object_id=int(b.id), found=False, error=rec.message)
+            rec = self.recognize(b)
+        return rec
+
+    def back_off(self, b: Blob) -> float:
+        """``blind_backoff_m`` away from the blob (straight back, else 45 degrees to either
+        side), facing it again; the metres driven."""
+        rx, ry, yaw = self.ports.robot_pose()
+        d = math.hypot(rx - b.x, ry - b.y)
+        away = math.atan2(ry - b.y, rx - b.x) if d > 1e-3 else yaw + math.pi
+        s, before = self.p.blind_backoff_m, self.ports.distance_travelled()
+        for turn in (0.0, math.pi / 4, -math.pi / 4):
+            x, y = rx + s * math.cos(away + turn), ry + s * math.sin(away + turn)
+            nav = self.ports.navigate_to((x, y, math.atan2(b.y - y, b.x - x)), self.stop)
+            if nav.ok or self.stop() or self.ports.distance_travelled() - before > 0.5 * s:
+                break
+        return self.ports.distance_travelled() - before
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> MissionResult:

@@ -154,6 +154,10 @@ SPEC = [
           "from this near (0 = plain frontiers of the map)", 0.0, 6.0),
     Param("look_around", True, "look around at the start (six headings), to detect from far all around"),
     Param("look_around_step_m", 0.15, "m, drive along each heading of the look-around (parallax)", 0.05, 1.0),
+    Param("blind_retries", 2, "looks again after a look the camera could not make (no usable cloud: "
+          "all NaN facing a wall, none, stale), each after backing off (0 = never)", 0, 10),
+    Param("blind_backoff_m", 0.4, "m, backing off from the object before looking again after such a "
+          "look", 0.05, 2.0),
     Param("max_recognizer_failures", 3, "recognizer errors in a row (no model, no cloud) that end "
           "the mission", 1, 1000),
     Param("min_blob_views", 2, "views before a blob is trusted as an object", 1, 20),
@@ -195,6 +199,8 @@ class MissionParams:
     coverage_range_m: float = 4.0
     look_around: bool = True
     look_around_step_m: float = 0.15
+    blind_retries: int = 2
+    blind_backoff_m: float = 0.4
     max_recognizer_failures: int = 3
     min_blob_views: int = 2
     max_iterations: int = 200
