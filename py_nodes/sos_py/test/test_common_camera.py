@@ -65,3 +65,13 @@ def test_params_defaults_ranges_and_required():
         read_params(spec, lambda k, d: d)
     with pytest.raises(ParamError, match="number"):
         read_params(spec, lambda k, d: {"~need": 1, "~a/b": "fast"}.get(k, d))
+
+
+def test_undeclared_params_are_named_with_the_closest_declared_one():
+    from sos_py.common.params import check_declared
+    spec = [Param("mission/budget_m", 60.0), Param("mission/strategy", "full"), Param("map_frame", "odom")]
+    check_declared(spec, ["mission/budget_m", "map_frame"])
+    with pytest.raises(ParamError, match=r"unknown parameter ~mission/budget_mm \(did you mean ~mission/budget_m\?\)"):
+        check_declared(spec, ["mission/budget_mm", "map_frame"])
+    with pytest.raises(ParamError, match="and 1 more"):
+        check_declared(spec, ["mission/budget_mm", "mission/stratgy"])

@@ -55,6 +55,56 @@ def test_a_bad_mission_key_ends_the_bench_within_5_s(tmp_path):
     assert not (tmp_path / "out.json").exists()
 
 
+def _workspace_with(tmp_path, line: str, instead: str):
+    """A copy of the workspace's parameter files with one line of config/mission.yaml changed."""
+    import shutil
+
+    from sos_py.common.config import workspace_root
+    root = tmp_path / "ws"
+    shutil.copytree(workspace_root() / "catkin_ws_config", root / "catkin_ws_config")
+    shutil.copytree(workspace_root() / "py_nodes" / "sos_py" / "config", root / "py_nodes" / "sos_py" / "config")
+    f = root / "py_nodes" / "sos_py" / "config" / "mission.yaml"
+    text = f.read_text()
+    assert line in text
+    f.write_text(text.replace(line, instead))
+    (root / "sos").write_text("")
+    return root, f
+
+
+@pytest.mark.parametrize("command", [["bench", "mission", "--seeds", "1-8", "--trials", "2"], ["demo", "--seed", "1"]])
+@pytest.mark.parametrize("line, instead, words", [
+    ("  budget_m: 60.0", "  budget_mm: 60.0", ["budget_mm", "did you mean 'budget_m'"]),
+    ("  ep_threshold: 0.2 ", "  ep_threshold: 1.5 ", ["ep_threshold = 1.5"]),
+])
+def test_a_bad_key_in_the_package_mission_yaml_ends_bench_and_demo_at_once(tmp_path, command, line, instead,
+                                                                           words):
+    import os
+    root, f = _workspace_with(tmp_path, line, instead)
+    t0 = time.time()
+    p = subprocess.run([sys.executable, "-m", "sos_py.cli"] + command + ["--json", str(tmp_path / "out.json")]
+                       * (command[0] == "bench") + ["--out", str(tmp_path / "run")] * (command[0] == "demo"),
+                       capture_output=True, text=True, timeout=60, env=dict(os.environ, SOS_ROOT=str(root)))
+    assert time.time() - t0 < 5.0
+    assert p.returncode == 2, p.stderr
+    assert str(f) in p.stderr and all(w in p.stderr for w in words), p.stderr
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_mission_params_load_names_its_file(tmp_path):
+    from sos_py.common.config import ConfigError
+    from sos_py.mission.model import MissionInputError, MissionParams
+    assert MissionParams.load().strategy == "full"
+    with pytest.raises(ConfigError, match="cannot read mission parameter file .*nowhere.yaml"):
+        MissionParams.load(tmp_path / "nowhere.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("mission:\n  strategy: full\n  budget_mm: 5\n")
+    with pytest.raises(MissionInputError, match=f"{bad}: unknown mission parameter.*budget_mm"):
+        MissionParams.load(bad)
+    bad.write_text("strategy: full\n")
+    with pytest.raises(ConfigError, match="no 'mission' mapping"):
+        MissionParams.load(bad)
+
+
 @pytest.mark.parametrize("argv, words", [
     (["--seed", "-1"], ["seed -1", "seed must be >= 0"]),
     (["--seed", "2", "--trial", "1000"], ["trial 1000"]),

@@ -145,6 +145,21 @@ def _check_values(name: str, merged: dict) -> None:
         OdomNoise(**(merged.get("odom") or {}))
 
 
+def check_package(names) -> None:
+    """The package's own parameter files of the sections ``names``, checked as a --params file
+    is (unknown keys, types, ranges): a typo in config/mission.yaml stops a command at start,
+    naming the file and the key, instead of failing every trial."""
+    for name in names:
+        fname, key = SECTIONS[name]
+        path = package_config(fname)
+        try:
+            _check_values(name, package_defaults(name))
+        except ConfigError:
+            raise
+        except (ValueError, TypeError) as e:
+            raise ConfigError(f"{path}" + (f": '{key}'" if key else "") + f": {e}") from None
+
+
 def _walk(path: str, over: dict, allowed: dict, where: str, defaults: dict) -> None:
     import difflib
 
@@ -201,9 +216,11 @@ def add_params_argument(parser) -> None:
 
 def params_from_args(args, prog: str, used: tuple[str, ...]) -> dict:
     """``args.params`` loaded and validated for a command that reads the sections ``used``
-    ({} without --params); ConfigError as from load_params."""
+    ({} without --params), after the package's own files of those sections; ConfigError as
+    from load_params."""
     import sys
 
+    check_package(used)
     if not getattr(args, "params", None):
         return {}
     return load_params(args.params, used, lambda line: print(f"{prog}: {line}", file=sys.stderr))

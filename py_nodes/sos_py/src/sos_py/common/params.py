@@ -61,6 +61,19 @@ def read_params(spec: list[Param], getter: Callable[..., Any]) -> dict[str, Any]
     return out
 
 
+def check_declared(spec: list[Param], names) -> None:
+    """ParamError naming the first of ``names`` (private names without ``~``, e.g.
+    ``mission/budget_m``) that ``spec`` does not declare: a typo in a parameter file stops the
+    node at start instead of leaving the default in force without a word."""
+    import difflib
+    declared = [p.name for p in spec]
+    bad = sorted(set(str(n).strip("/") for n in names) - set(declared))
+    if bad:
+        close = difflib.get_close_matches(bad[0], declared, n=1)
+        raise ParamError(f"unknown parameter ~{bad[0]}" + (f" (did you mean ~{close[0]}?)" if close else "")
+                         + (f" and {len(bad) - 1} more ({', '.join('~' + b for b in bad[1:])})" if len(bad) > 1 else ""))
+
+
 def describe(spec: list[Param]) -> str:
     """Markdown lines `name (type, default)`: description, for READMEs and --help."""
     lines = []

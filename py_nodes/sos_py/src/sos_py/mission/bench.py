@@ -154,7 +154,7 @@ def _merge(a) -> int:
 
 def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     """Every argument and parameter checked before the first trial; ValueError says what is wrong."""
-    from sos_py.common.config import load_params
+    from sos_py.common.config import check_package, load_params
 
     from .demo import DEMO_SECTIONS, MAX_TRIALS, far_override
     from .models import ModelMissing, load_far_model
@@ -166,6 +166,7 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     if bad or not strategies or not seeds or not 1 <= a.trials <= MAX_TRIALS or min(seeds) < 0:
         raise ValueError(f"need seeds >= 0, 1 <= trials <= {MAX_TRIALS} and strategies from "
                          f"{', '.join(STRATEGIES)}" + (f" (unknown: {', '.join(bad)})" if bad else ""))
+    check_package(DEMO_SECTIONS)
     overrides = load_params(a.params, DEMO_SECTIONS, lambda s: print(s, file=sys.stderr)) if a.params else None
     queries = parse_list(a.queries, str) if a.queries else None
     try:

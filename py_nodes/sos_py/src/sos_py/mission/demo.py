@@ -16,7 +16,8 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from sos_py.common.config import ConfigError, add_params_argument, load_params, section, workspace_root
+from sos_py.common.config import (ConfigError, add_params_argument, check_package, load_params, section,
+                                  workspace_root)
 
 from .model import STRATEGIES, MissionInputError, MissionParams, np_free
 
@@ -257,6 +258,7 @@ def main(argv: list[str]) -> int:
     from .models import ModelMissing
     from .simports import PortError
     try:
+        check_package(DEMO_SECTIONS)
         overrides = load_params(args.params, DEMO_SECTIONS, _warn) if args.params else None
         args.strategy = args.strategy or section("mission", overrides)["strategy"]
         trial_seed(args.seed, args.trial)

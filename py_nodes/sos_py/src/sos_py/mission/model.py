@@ -224,23 +224,26 @@ class MissionParams:
         d = dict(d or {})
         bad = sorted(set(d) - {p.name for p in SPEC})
         if bad:
-            raise MissionInputError(f"unknown mission parameter(s): {', '.join(bad)}")
+            import difflib
+            close = difflib.get_close_matches(bad[0], [p.name for p in SPEC], n=1)
+            raise MissionInputError(f"unknown mission parameter(s): {', '.join(bad)}"
+                                    + (f" (did you mean '{close[0]}'?)" if close else ""))
         return cls(**d)
 
     @classmethod
     def load(cls, path=None, **overrides) -> "MissionParams":
-        """config/mission.yaml (the 'mission' mapping), with overrides."""
-        import yaml
-
-        from sos_py.common.config import workspace_root
-        p = path or workspace_root() / "py_nodes" / "sos_py" / "config" / "mission.yaml"
+        """The 'mission' mapping of ``path`` (default: the package's config/mission.yaml), with
+        overrides; a missing or unreadable file, or a bad key in it, is an error naming the file."""
+        from sos_py.common.config import ConfigError, package_config, read_yaml
+        p = path or package_config("mission.yaml")
+        data = read_yaml(p, "mission parameter file").get("mission")
+        if not isinstance(data, dict):
+            raise ConfigError(f"mission parameter file {p} has no 'mission' mapping")
+        data = dict(data) | {k: v for k, v in overrides.items() if v is not None}
         try:
-            with open(p) as f:
-                data = (yaml.safe_load(f) or {}).get("mission", {})
-        except OSError:
-            data = {}
-        data.update({k: v for k, v in overrides.items() if v is not None})
-        return cls.from_dict(data)
+            return cls.from_dict(data)
+        except MissionInputError as e:
+            raise MissionInputError(f"{p}: {e}") from None
 
 
 # ----------------------------------------------------------------------------- ports
