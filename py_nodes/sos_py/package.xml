@@ -21,6 +21,7 @@
   <depend>move_base_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>tf2_ros</depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>tf2_geometry_msgs</exec_depend>
   <depend>sos_msgs</depend>
   <exec_depend>python3-numpy</exec_depend>

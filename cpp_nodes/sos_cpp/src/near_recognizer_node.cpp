@@ -21,7 +21,8 @@ using Msg = sos_msgs::RecognitionResult;
 const std::vector<std::string> kNodeNames = {
     "model_dir", "fixed_frame", "expected_frame", "n_frames", "frame_spacing_deg",
     "frame_timeout", "buffer_size", "keep_distance", "keep_angle_deg", "capture_wait",
-    "capture_max_age", "max_captures"};
+    "capture_max_age", "max_captures",
+    "classes", "model_problem"};  // what the node reports (a respawned node finds them set)
 
 std::string fmt(double v, int precision = 3) {
   std::ostringstream os;
@@ -85,6 +86,10 @@ NearRecognizerNode::NearRecognizerNode(ros::NodeHandle nh, ros::NodeHandle pnh)
       model_problem_ = "cannot load the model in " + params_.model_dir + ": " + e.what();
     }
   }
+  // What it can recognise, for the executive to check a goal's queries against (empty with
+  // ~model_problem saying why when there is no model).
+  pnh_.setParam("classes", pipeline_ ? pipeline_->classes() : std::vector<std::string>());
+  pnh_.setParam("model_problem", model_problem_);
   if (!model_problem_.empty()) ROS_ERROR("near_recognizer: %s", model_problem_.c_str());
   cloud_sub_ = nh_.subscribe("camera/depth_registered/points", 2,
                              &NearRecognizerNode::cloudCallback, this);

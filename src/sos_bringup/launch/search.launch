@@ -44,6 +44,7 @@
     <rosparam command="load" file="$(find sos_py)/config/far.yaml"/>
     <param name="queries" value="$(arg queries)"/>
     <remap from="image" to="$(arg camera)/rgb/image_raw"/>
+    <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
   </node>
 
   <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">

@@ -1,29 +1,48 @@
 """sensor_msgs/Image buffers to numpy, checked before they are converted (ROS-free: any object
-with the Image fields will do). A bad image raises ``ImageError`` naming what is wrong, so a
-node can warn once per cause and keep running."""
+with the Image fields will do). A bad image raises ``ImageError`` naming what is wrong, with a
+short ``cause`` (the same for every image wrong the same way), so a node can warn once per
+cause, count them and keep running (``common.health.InputHealth``).
+
+``check(msg, kind, camera)`` is the whole check (encoding, size against camera_info, step,
+buffer length) without converting anything; ``rgb8`` and ``depth_m`` check, then convert."""
 from __future__ import annotations
 
 import numpy as np
 
 COLOUR = {"rgb8": (3, False), "bgr8": (3, True), "rgba8": (4, False), "bgra8": (4, True)}
+DEPTH = {"32FC1": (np.float32, 1.0), "16UC1": (np.uint16, 1000.0), "mono16": (np.uint16, 1000.0)}  # units per m
 
 
 class ImageError(ValueError):
-    pass
+    def __init__(self, message: str, cause: str):
+        super().__init__(message)
+        self.cause = cause          # e.g. "encoding mono8", "size 320x240 (camera_info 640x480)"
 
 
-def _check(msg, camera, channels: int, itemsize: int) -> None:
+def check(msg, kind: str = "rgb", camera=None) -> None:
+    """ImageError unless ``msg`` is a colour (``kind`` "rgb") or depth ("depth") image of the
+    camera's size (when ``camera``, a PinholeCamera from camera_info, is given) whose buffer
+    holds height x step bytes of at least width pixels."""
+    if kind == "rgb" and msg.encoding not in COLOUR:
+        raise ImageError(f"image encoding '{msg.encoding}' is not a colour image (rgb8, bgr8, rgba8 or "
+                         f"bgra8 expected): a grey camera would give three equal channels",
+                         f"encoding {msg.encoding or '(none)'}")
+    if kind == "depth" and msg.encoding not in DEPTH:
+        raise ImageError(f"depth encoding '{msg.encoding}' is not 32FC1 (m) or 16UC1 (mm)",
+                         f"depth encoding {msg.encoding or '(none)'}")
+    nbytes = COLOUR[msg.encoding][0] if kind == "rgb" else np.dtype(DEPTH[msg.encoding][0]).itemsize
     if msg.height == 0 or msg.width == 0:
-        raise ImageError(f"{msg.encoding} image is empty ({msg.width} x {msg.height})")
+        raise ImageError(f"{msg.encoding} image is empty ({msg.width} x {msg.height})", "empty image")
     if camera is not None and (msg.width, msg.height) != (camera.width, camera.height):
         raise ImageError(f"{msg.encoding} image is {msg.width} x {msg.height} but camera_info says "
-                         f"{camera.width} x {camera.height}")
-    if msg.step < msg.width * channels * itemsize:
-        raise ImageError(f"{msg.encoding} image step {msg.step} is less than {msg.width} px x "
-                         f"{channels * itemsize} bytes")
+                         f"{camera.width} x {camera.height}",
+                         f"size {msg.width}x{msg.height} (camera_info {camera.width}x{camera.height})")
+    if msg.step < msg.width * nbytes:
+        raise ImageError(f"{msg.encoding} image step {msg.step} is less than {msg.width} px x {nbytes} bytes",
+                         "step shorter than a row")
     if len(msg.data) < msg.height * msg.step:
         raise ImageError(f"{msg.encoding} image data has {len(msg.data)} bytes, {msg.height} rows of "
-                         f"{msg.step} need {msg.height * msg.step}")
+                         f"{msg.step} need {msg.height * msg.step}", "data shorter than height x step")
 
 
 def _rows(msg, dtype, channels: int) -> np.ndarray:
@@ -37,11 +56,8 @@ def _rows(msg, dtype, channels: int) -> np.ndarray:
 def rgb8(msg, camera=None) -> np.ndarray:
     """H x W x 3 uint8 RGB from a colour image; a grey (mono8) or other image is an error: the
     floor and far detectors need colour, and three equal channels would hide that."""
-    if msg.encoding not in COLOUR:
-        raise ImageError(f"image encoding '{msg.encoding}' is not a colour image (rgb8, bgr8, rgba8 "
-                         f"or bgra8 expected)")
+    check(msg, "rgb", camera)
     channels, bgr = COLOUR[msg.encoding]
-    _check(msg, camera, channels, 1)
     a = _rows(msg, np.uint8, channels)[..., :3]
     return np.ascontiguousarray(a[..., ::-1] if bgr else a)
 
@@ -49,14 +65,10 @@ def rgb8(msg, camera=None) -> np.ndarray:
 def depth_m(msg, camera=None) -> np.ndarray:
     """H x W float32 depth in metres, NaN where there is no return (32FC1 in m, or 16UC1 in mm
     as the openni driver publishes it, 0 = no return)."""
-    if msg.encoding in ("32FC1",):
-        _check(msg, camera, 1, 4)
-        z = _rows(msg, np.float32, 1)
-    elif msg.encoding in ("16UC1", "mono16"):
-        _check(msg, camera, 1, 2)
-        z = _rows(msg, np.uint16, 1).astype(np.float32) / 1000.0
-    else:
-        raise ImageError(f"depth encoding '{msg.encoding}' is not 32FC1 (m) or 16UC1 (mm)")
-    z = z.astype(np.float32)
+    check(msg, "depth", camera)
+    dtype, per_m = DEPTH[msg.encoding]
+    z = _rows(msg, dtype, 1).astype(np.float32)
+    if per_m != 1.0:
+        z = z / per_m
     z[~(z > 0)] = np.nan
     return z

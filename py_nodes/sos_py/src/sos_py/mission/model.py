@@ -103,6 +103,7 @@ class MissionResult:
     viewpoints_visited: int
     events: list                     # [Event]
     visits: list = field(default_factory=list)   # [{'object_id','xy','pose','label','prob','queries'}]
+    notices: list = field(default_factory=list)  # [(t, sentence)]: the ports' notices (node restarts)
 
     @property
     def recovered_all(self) -> bool:
@@ -262,6 +263,8 @@ class Ports(Protocol):
     def known_objects(self) -> list[str]: ...
     def publish(self, kind: str, data) -> None: ...
     def truth(self) -> list: ...                        # 'oracle' only: [(class, x, y, yaw)]
+    def notices(self) -> list[str]: ...                 # what happened to the stack since the last
+                                                        # call (a perception node restarted, ...)
 
 
 def blob_from(track, far=None) -> Blob:
@@ -295,6 +298,21 @@ def validate_request(queries, known, params: MissionParams) -> list[str]:
     if not params.budget_s > 0:
         raise MissionInputError(f"time budget must be > 0 s, got {params.budget_s:g}")
     return queries
+
+
+def stage_gaps(queries, stages: dict) -> str:
+    """'' when every running stage knows every query; else which queries which stage does not
+    know. ``stages``: stage -> the objects it reported (the far guess: the queries it scores;
+    the near recognizer: its model's classes), None when it reported nothing."""
+    out = []
+    for stage, known in stages.items():
+        if known is None:
+            out.append(f"{stage} has not reported the objects it knows")
+            continue
+        missing = [q for q in queries if q not in known]
+        if missing:
+            out.append(f"{stage} does not know {', '.join(missing)} (it knows {', '.join(known) or 'nothing'})")
+    return "; ".join(out)
 
 
 def np_free(x):

@@ -1,0 +1,95 @@
+"""Inputs checked before conversion (common.images), refusals counted per cause and said once
+(common.health.InputHealth), node restarts told apart (Restarts), goal queries against what the
+running stages know (mission.model.stage_gaps)."""
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from sos_py.common.camera import PinholeCamera
+from sos_py.common.health import ERROR, OK, WARN, InputHealth, Restarts
+from sos_py.common.images import ImageError, check, depth_m, rgb8
+from sos_py.mission.model import stage_gaps
+
+CAM = PinholeCamera(640, 480, 525.0, 525.0, 319.5, 239.5)
+
+
+def image(encoding="rgb8", w=640, h=480, channels=3, itemsize=1, cut=0, step=None):
+    step = w * channels * itemsize if step is None else step
+    data = np.arange(h * step, dtype=np.uint32).astype(np.uint8).tobytes()
+    return SimpleNamespace(encoding=encoding, width=w, height=h, step=step, is_bigendian=0,
+                           data=data[:len(data) - cut])
+
+
+@pytest.mark.parametrize("msg, kind, cause, words", [
+    # a grey camera: converted as rgb8 it gave three equal channels and the floor segmenter
+    # found 2 objects instead of 6-7
+    (image("mono8", channels=1), "rgb", "encoding mono8", "not a colour image"),
+    # a 320 x 240 image with a 640 x 480 camera_info: "too few tracks", and far_guess cropped
+    # the wrong image
+    (image(w=320, h=240), "rgb", "size 320x240 (camera_info 640x480)", "camera_info says 640 x 480"),
+    # data shorter than height x step: a TypeError traceback on every frame
+    (image(cut=100), "rgb", "data shorter than height x step", "need 921600"),
+    (image(step=100), "rgb", "step shorter than a row", "step 100"),
+    (image(w=0, h=0), "rgb", "empty image", "empty"),
+    (image("rgb8"), "depth", "depth encoding rgb8", "not 32FC1"),
+    (image("32FC1", channels=1, itemsize=4, cut=4), "depth", "data shorter than height x step", "bytes"),
+])
+def test_bad_images_are_refused_before_conversion_with_a_cause(msg, kind, cause, words):
+    with pytest.raises(ImageError, match=words) as e:
+        check(msg, kind, CAM)
+    assert e.value.cause == cause
+    with pytest.raises(ImageError):
+        (rgb8 if kind == "rgb" else depth_m)(msg, CAM)
+
+
+def test_good_images_convert():
+    assert rgb8(image(), CAM).shape == (480, 640, 3)
+    bgr = image("bgr8")
+    assert (rgb8(bgr, CAM)[..., 0] == rgb8(image(), CAM)[..., 2]).all()
+    z = np.full((480, 640), 1500, np.uint16)
+    z[0, 0] = 0
+    msg = SimpleNamespace(encoding="16UC1", width=640, height=480, step=1280, is_bigendian=0, data=z.tobytes())
+    d = depth_m(msg, CAM)
+    assert d[1, 1] == pytest.approx(1.5) and np.isnan(d[0, 0])
+    check(image(w=320, h=240), "rgb", None)           # no camera_info: no size to check against
+
+
+def test_a_cause_is_said_once_then_counted():
+    t = [0.0]
+    h = InputHealth("floor_segmenter", summary_s=30.0, clock=lambda: t[0])
+    first = h.bad("image", "encoding mono8", "image encoding 'mono8' is not a colour image")
+    assert "mono8" in first and "once per cause" in first
+    said = [h.bad("image", "encoding mono8", "x") for _ in range(299)]   # 10 s of a 30 Hz camera
+    assert said == [None] * 299
+    assert h.bad("depth", "depth encoding rgb8", "y") is not None        # another cause: said at once
+    t[0] = 31.0
+    summary = h.bad("image", "encoding mono8", "x")
+    assert summary is not None and "301 more" not in summary and "image: encoding mono8 x301" in summary
+    level, message, values = h.status()
+    assert level == WARN and "refusing image" in message
+    assert values["refused image: encoding mono8"] == "301" and values["pid"] and values["started"]
+    t[0] = 60.0
+    h.ok("image")
+    assert h.status()[0] == OK                                           # nothing refused lately
+    h.problem = "no model"
+    assert h.status()[:2] == (ERROR, "no model")
+
+
+def test_a_restart_is_a_new_started_value():
+    r = Restarts()
+    assert r.seen("floor_segmenter", "100.0", "11") is None
+    assert r.seen("floor_segmenter", "100.0", "11") is None
+    note = r.seen("floor_segmenter", "160.5", "42")
+    assert note == "floor_segmenter restarted (pid 11 -> 42; restart 1)"
+    assert r.seen("far_guess", "170.0", "43") is None
+    assert r.count == {"floor_segmenter": 1}
+
+
+def test_goal_queries_against_what_the_stages_know():
+    known = {"far_guess": ["shampoo_bottle", "cookie_pack", "tool_pack"],
+             "near_recognizer": ["cup", "mug", "shampoo_bottle", "cookie_pack", "tool_pack"]}
+    assert stage_gaps(["shampoo_bottle", "tool_pack"], known) == ""
+    gaps = stage_gaps(["mug", "tool_pack"], known)
+    assert gaps == "far_guess does not know mug (it knows shampoo_bottle, cookie_pack, tool_pack)"
+    assert "has not reported" in stage_gaps(["mug"], {"near_recognizer": None})
