@@ -89,6 +89,10 @@ class FakePorts:
     def truth(self):
         return [(c, x, y, 0.0) for c, x, y in self.objects.values()]
 
+    def notices(self):
+        out, self.pending_notices = getattr(self, "pending_notices", []), []
+        return out
+
 
 def vops():
     return {q: uniform_vop(q, 0.9, edges_m=(0.75, 1.0, 1.25)) for q in KNOWN}
@@ -629,3 +633,13 @@ def test_finite_steps_keep_to_one_unresolved_target():
     second = ports.goals[-1]
     ax, ay = 6.0 - first[0], 1.0 - first[1]
     assert (second[0] - first[0]) * ax + (second[1] - first[1]) * ay > 0.9 * 1.5 * math.hypot(ax, ay)
+
+
+def test_the_ports_notices_are_events_and_in_the_result():
+    objects, eps = scene()
+    ports = FakePorts(objects, eps)
+    ports.pending_notices = ["floor_segmenter restarted (pid 11 -> 42; restart 1)"]
+    m, res = run(ports, ["shampoo_bottle", "cookie_pack"], "full")
+    assert res.status == "succeeded"
+    assert [n for _, n in res.notices] == ["floor_segmenter restarted (pid 11 -> 42; restart 1)"]
+    assert any(e.message.startswith("floor_segmenter restarted") and e.data.get("notice") for e in res.events)

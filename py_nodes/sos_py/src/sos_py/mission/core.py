@@ -89,6 +89,7 @@ class Mission:
         self.phase = ""
         self._structure_seen: set[int] = set()
         self.recognizer_failures = 0
+        self.notices: list[tuple[float, str]] = []
 
     @property
     def remaining(self) -> list[str]:
@@ -370,11 +371,13 @@ class Mission:
             status, message = "error", f"the near recognizer failed {self.recognizer_failures} times in a row: {e}"
         if not self.remaining:
             status, message = "succeeded", f"found all {len(self.queries)} queries"
+        self.take_notices()
         self.emit("done", f"{status}: {message}; found {len(self.found)}/{len(self.queries)} in "
                   f"{self.ports.distance_travelled():.1f} m", status=status)
         return MissionResult(status, message, self.p.strategy, list(self.queries), list(self.found),
                              float(self.ports.distance_travelled()), float(self.ports.time()),
-                             self.n_recognitions, self.n_viewpoints, list(self.events), list(self.visits))
+                             self.n_recognitions, self.n_viewpoints, list(self.events), list(self.visits),
+                             list(self.notices))
 
     def search_loop(self) -> tuple[str, str]:
         """Decide and act until every query is found or there is nothing left (status, message)."""
@@ -396,6 +399,7 @@ class Mission:
     def decide(self, it: int) -> bool:
         """One decision point; False when there is nothing to do and nowhere to explore."""
         self.emit("detect", "detect from far", iteration=it)
+        self.take_notices()
         blobs = self.sense()
         by_id = {b.id: b for b in blobs}
         structure = self.on_structure(blobs)   # one labelling of the map per decision
@@ -406,6 +410,13 @@ class Mission:
             self.emit("guess", "far guess and beliefs", beliefs={b.id: self.similar(b) for b in blobs})
         cands = self.candidates(blobs, structure)
         return self.strategy.step(self, cands, by_id) or self.exploration.step(blobs)
+
+    def take_notices(self) -> None:
+        """What the ports say happened to the stack (a perception node restarted): events, and
+        the result's ``notices``."""
+        for n in self.ports.notices():
+            self.notices.append((float(self.ports.time()), n))
+            self.emit("detect", n, notice=True)
 
     def next_phase(self) -> bool:
         """Enter the next phase (phases.py) and say so; False when none is left."""

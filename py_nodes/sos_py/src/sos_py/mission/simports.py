@@ -109,6 +109,9 @@ class SimPorts:
     def truth(self):
         return [(o.class_name, o.x, o.y, o.yaw) for o in self.w.object_truth()]
 
+    def notices(self):
+        return []                 # one process: nothing restarts under the mission
+
     def publish(self, kind, data):
         if self.recorder is not None:
             self.recorder.publish(kind, data, self.time())

@@ -5,6 +5,8 @@ Blobs are built from the floor segmenter's tracks and the far guess's beliefs by
 recognition the ``recognize`` and ``capture`` services. With ``lockstep`` (the simulator in strict
 lockstep, ``ros/lockstep.py``) every read waits until the tick's detections, beliefs, map and
 odometry have all arrived, and a frame pair left waiting after a goal gets its second frame.
+A perception node that restarts (its /diagnostics status names another process) is a notice
+the mission reports (``notices()``).
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ import time
 import actionlib
 import rospy
 import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
@@ -24,6 +27,7 @@ from sos_msgs.msg import CvopGrid, ExistenceBeliefArray, FloorObjectArray, Groun
 from sos_msgs.msg import ViewpointArray
 from sos_msgs.srv import Recognize, RecognizeRequest
 from std_srvs.srv import Trigger
+from sos_py.common.health import Restarts
 from sos_py.common.transforms import quat_of_yaw, yaw_of
 from sos_py.mission.model import NavOutcome, Recognition, blob_from
 from sos_py.mission.record import build_msgs
@@ -56,6 +60,8 @@ class RosPorts:
         rospy.Subscriber("beliefs", ExistenceBeliefArray, self._on_beliefs, queue_size=50)
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=5)
         rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=50)
+        self.restarts, self._notices = Restarts(), []
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self._on_diagnostics, queue_size=20)
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         self.step_pub = rospy.Publisher("lockstep/step", TwistStamped, queue_size=5) if lockstep else None
         self.pubs = {"/viewpoints": rospy.Publisher("viewpoints", ViewpointArray, queue_size=2, latch=True),
@@ -105,6 +111,16 @@ class RosPorts:
                 self._views.append((p.x, p.y, yaw))
         self.inputs.saw("odom", msg.header.stamp.to_sec())
 
+    def _on_diagnostics(self, msg):
+        for st in msg.status:
+            values = {kv.key: kv.value for kv in st.values}
+            if "started" in values:
+                note = self.restarts.seen(st.name.split(":")[0], values["started"], values.get("pid", ""))
+                if note:
+                    rospy.logwarn("executive: %s", note)
+                    with self.lock:
+                        self._notices.append(note)
+
     def _on_truth(self, msg):
         self._truth = [(o.class_name, o.pose.position.x, o.pose.position.y, yaw_of(o.pose.orientation))
                        for o in msg.objects]
@@ -130,7 +146,7 @@ class RosPorts:
         """A new mission: nothing of the last one's detections, beliefs or path."""
         with self.lock:
             self._tracks, self._far, self._views, self._view_last = {}, {}, [], None
-            self.travelled, self.t0 = 0.0, rospy.get_time()
+            self.travelled, self.t0, self._notices = 0.0, rospy.get_time(), []
 
     def wait_ready(self, timeout_s: float) -> str:
         """'' when map, tf and move_base are there; else what is missing. Wall time: in lockstep
@@ -182,6 +198,11 @@ class RosPorts:
 
     def known_objects(self):
         return self.known
+
+    def notices(self):
+        with self.lock:
+            out, self._notices = self._notices, []
+        return out
 
     def navigate_to(self, pose, stop) -> NavOutcome:
         g = MoveBaseGoal()
