@@ -129,3 +129,16 @@ def test_a_failed_trial_makes_the_bench_exit_1(tmp_path, capsys):
     assert bench._finish(argparse.Namespace(compare=None), tmp_path / "o.json", out, 1) == 1
     assert "1 of 1 trials failed" in capsys.readouterr().err
     assert json.loads((tmp_path / "o.json").read_text())["summary"]["greedy"] == {"trials": 0, "errors": 1}
+
+
+def test_fallbacks_are_named_and_a_broken_vop_is_an_error(tmp_path):
+    from sos_py.mission.models import ModelMissing, fallbacks, load_vops
+    (tmp_path / "cup.json").write_text("{not json")
+    notes = fallbacks(["cup", "mug"], vop_directory=tmp_path)
+    assert notes == [f"no trained VOP of mug in {tmp_path}: planning with an interim VOP from its shape "
+                     "(./sos train vop)"]
+    with pytest.raises(ModelMissing, match=f"VOP of cup: cannot load {tmp_path / 'cup.json'}"):
+        load_vops(["cup"], tmp_path)
+    vops, src = load_vops(["mug"], tmp_path)
+    assert src == {"mug": "interim (shape metadata)"}
+    assert fallbacks(["cup", "mug"]) == []          # the committed VOPs and far model

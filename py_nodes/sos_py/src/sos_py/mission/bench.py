@@ -177,6 +177,13 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     if unknown:
         raise ValueError(f"unknown quer{'y' if len(unknown) == 1 else 'ies'} {', '.join(unknown)}; "
                          f"the far model {path} knows {', '.join(model.objects)}")
+    from sos_py.sim.arena import DEFAULT_QUERIES
+
+    from .demo import vop_dir_override
+    from .models import fallbacks
+    for note in fallbacks(queries or DEFAULT_QUERIES, a.far_model or far_override(overrides),
+                          vop_dir_override(overrides)):
+        print(f"sos bench mission: note: {note}", file=sys.stderr)
     from sos_py.sim.camera_model import KinectRealism, camera_choice
     camera = "realistic" if KinectRealism.from_yaml(camera_choice(a.camera)).enabled else "ideal"
     settings = {"queries": queries, "perception": a.perception, "camera": camera, "budget_m": a.budget_m,

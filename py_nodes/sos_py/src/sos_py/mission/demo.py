@@ -273,6 +273,12 @@ def main(argv: list[str]) -> int:
         print("sos demo: --queries is empty: name at least one object", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else workspace_root() / "out" / f"demo_{args.strategy}_{args.seed}"
+    from sos_py.sim.arena import DEFAULT_QUERIES
+
+    from .models import fallbacks
+    for note in fallbacks(queries or DEFAULT_QUERIES, args.far_model or far_override(overrides),
+                          vop_dir_override(overrides)):
+        _warn(f"sos demo: note: {note}")
     holder = {}
 
     def hook(m):

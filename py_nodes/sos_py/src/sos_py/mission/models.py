@@ -18,6 +18,9 @@ class ModelMissing(RuntimeError):
     pass
 
 
+FAR_FALLBACK = ("out", "mission", "far_library.npz")    # where ./sos train far --library wrote it before
+
+
 def far_model_path(explicit: str | None = None) -> Path:
     import yaml
     if explicit:
@@ -28,7 +31,7 @@ def far_model_path(explicit: str | None = None) -> Path:
         cands.append(workspace_root() / cfg["model"])
     except (OSError, KeyError, TypeError):
         pass
-    cands.append(workspace_root() / "out" / "mission" / "far_library.npz")
+    cands.append(workspace_root().joinpath(*FAR_FALLBACK))
     for c in cands:
         if c.is_file():
             return c
@@ -90,14 +93,31 @@ def load_vops(classes, directory: Path | None = None) -> tuple[dict, dict]:
             if f.is_file():
                 try:
                     out[c] = Vop.load(f)
-                    src[c] = f"trained {f}"
-                    break
-                except VopError:
-                    pass
+                except VopError as e:    # a broken file is no reason to plan with a stand-in
+                    raise ModelMissing(f"VOP of {c}: cannot load {f}: {e}") from None
+                src[c] = f"trained {f}"
+                break
         if c not in out:
             out[c] = interim_vop(c)
             src[c] = "interim (shape metadata)"
     return out, src
+
+
+def fallbacks(queries, far_explicit: str | None = None, vop_directory: Path | None = None) -> list[str]:
+    """What a mission for ``queries`` would run on instead of the configured models (printed at
+    start, listed under ``interim`` in the report): interim VOPs, a far model found elsewhere."""
+    from sos_py.vop.config import vop_dir
+    d = vop_directory or vop_dir()
+    out = [f"no trained VOP of {c} in {d}: planning with an interim VOP from its shape (./sos train vop)"
+           for c in queries if not any((d / f"{c}{ext}").is_file() for ext in (".json", ".npz"))]
+    if not far_explicit:
+        try:
+            p = far_model_path()
+        except ModelMissing:
+            return out
+        if p == workspace_root().joinpath(*FAR_FALLBACK):
+            out.append(f"the far model of config/far.yaml is missing: using {p}")
+    return out
 
 
 def angle_deg(a: float) -> float:
