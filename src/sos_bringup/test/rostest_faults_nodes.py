@@ -112,7 +112,7 @@ class Faults(unittest.TestCase):
                 self.assertEqual(len(a.objects), 0)
                 self.assertIn("image refused", a.diagnostic, what)
             values, st = self.latest.values("floor_segmenter: inputs",
-                                            until=lambda v: v.get(f"refused image: {cause}") == "4")
+                                            until=lambda v, c=cause: v.get(f"refused image: {c}") == "4")
             self.assertEqual(values.get(f"refused image: {cause}"), "4", f"{what}: {values}")
         self.assertEqual(st.level, 1, "a recent refusal is a warning")
         # alive and working: good frames are taken (no refusal in their arrays)
@@ -149,7 +149,7 @@ class Faults(unittest.TestCase):
                             (lambda s: image(rgb, stamp=s, cut=10), "data shorter than height x step")):
             b = view(make)
             self.assertEqual(b.n_views, 0, f"{cause}: a refused image is no view")
-            values, _ = self.latest.values("far_guess: inputs", until=lambda v: v.get(f"refused image: {cause}") == "3")
+            values, _ = self.latest.values("far_guess: inputs", until=lambda v, c=cause: v.get(f"refused image: {c}") == "3")
             self.assertEqual(values.get(f"refused image: {cause}"), "3", values)
         b = view(lambda s: image(rgb, stamp=s), n=2)
         self.assertGreaterEqual(b.n_views, 1)
