@@ -161,16 +161,20 @@ def test_cli_writes_exactly_the_issue_json(boxes_pair, tmp_path, capsys):
     assert all(o["ground_xy"] is None for o in json.loads(out.read_text())["objects"])
 
 
-@pytest.mark.parametrize("case", ["sizes", "no_motion"])
-def test_cli_bad_frame_pairs_give_a_diagnostic_and_no_objects(boxes_pair, tmp_path, capsys, case):
+@pytest.mark.parametrize("case, rc", [("sizes", 2), ("no_motion", 0)])
+def test_cli_bad_frame_pairs_give_a_diagnostic_and_no_objects(boxes_pair, tmp_path, capsys, case, rc):
+    # frames of different sizes cannot be a pair: an error (it exited 0 with "no objects");
+    # a pair without motion is a valid pair with nothing found
     _, b, _, _, _ = boxes_pair
     f1, f2, out = tmp_path / "f1.png", tmp_path / "f2.png", tmp_path / "o.json"
     cv2.imwrite(str(f1), (cv2.resize(b, (320, 240)) if case == "sizes" else b)[:, :, ::-1])
     cv2.imwrite(str(f2), b[:, :, ::-1])
-    assert cli.main([str(f1), str(f2), "--json", str(out)]) == 0
-    assert json.loads(out.read_text())["objects"] == []
+    assert cli.main([str(f1), str(f2), "--json", str(out)]) == rc
+    assert (json.loads(out.read_text())["objects"] == []) if rc == 0 else not out.exists()
     err = capsys.readouterr().err
     assert ("differ in size" if case == "sizes" else "no motion") in err and "Traceback" not in err
+    if rc:
+        assert str(f1) in err and str(f2) in err
 
 
 def test_cli_rejects_bad_arguments_without_traceback(tmp_path, capsys):
@@ -180,6 +184,6 @@ def test_cli_rejects_bad_arguments_without_traceback(tmp_path, capsys):
     assert cli.main(["a.png", "b.png", "--height", "0.4", "--json", str(out)]) == 2
     grey = tmp_path / "g.png"
     cv2.imwrite(str(grey), np.full((480, 640), 128, np.uint8))
-    assert cli.main([str(grey), str(grey), "--json", str(out)]) == 0
-    assert json.loads(out.read_text())["objects"] == []
+    assert cli.main([str(grey), str(grey), "--json", str(out)]) == 2
+    assert not out.exists()
     assert "grey" in capsys.readouterr().err

@@ -18,7 +18,7 @@ import numpy as np
 from sos_py.common.camera import PinholeCamera, optical_from_base
 
 from .params import FloorParams
-from .segmenter import FloorSegmenter
+from .segmenter import FloorSegmenter, check_frames
 
 
 def read_image(path: str) -> np.ndarray | None:
@@ -83,6 +83,10 @@ def main(argv: list[str]) -> int:
             print(f"sos segment: cannot read image '{path}'", file=sys.stderr)
             return 2
         imgs.append(img)
+    bad = check_frames(*imgs)      # frames that cannot be segmented are an error, not "no objects"
+    if bad:
+        print(f"sos segment: {a.frame1}, {a.frame2}: {bad}", file=sys.stderr)
+        return 2
     try:
         params = FloorParams.load(a.params)
     except ValueError as e:
