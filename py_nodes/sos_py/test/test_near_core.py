@@ -68,6 +68,18 @@ def _built_tool() -> Path | None:
 
 
 @pytest.mark.skipif(_built_tool() is None, reason="sos_cpp tools not built")
+@pytest.mark.parametrize("text", ["", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                                  "COUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n"])
+def test_clusters_cli_names_an_empty_pcd(tmp_path, capsys, text):
+    # PCL's "[pcl::PCDReader::readHeader] No points to read" came first and was all it said
+    p = tmp_path / "empty.pcd"
+    p.write_text(text)
+    assert cli.main([str(p)]) == 1
+    err = capsys.readouterr().err
+    assert str(p) in err and "[pcl::" not in err
+
+
+@pytest.mark.skipif(_built_tool() is None, reason="sos_cpp tools not built")
 def test_clusters_cli_on_a_synthetic_scene(tmp_path):
     # a floor 0.5 m below an upright optical camera (y down) and a 10 cm cube on it, 1 m ahead
     g = np.arange(-0.4, 0.4, 0.005)

@@ -38,7 +38,9 @@ def run_tool(name: str, args: list[str], json_out: Path | None = None,
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if proc.returncode != 0:
         lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
-        msg = lines[0] if lines else f"{name} exited with status {proc.returncode}"
+        # the tool's own sentence (it names the file), not a library's chatter before it
+        own = [ln for ln in lines if ln.startswith(f"{name}:")]
+        msg = (own or lines or [f"{name} exited with status {proc.returncode}"])[0]
         raise ToolError(msg)
     if not quiet and proc.stdout.strip() and json_out is None:
         print(proc.stdout.strip())
