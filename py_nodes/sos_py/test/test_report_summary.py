@@ -140,3 +140,37 @@ def test_mission_bench_summary_means_the_path_by_activity():
     assert s["trials"] == 2 and s["errors"] == 1 and s["path_length_m_mean"] == 15.0
     assert s["path_by_activity_m_mean"] == {"look_around": 1.0, "explore": 6.0, "to_queries": 5.0, "to_others": 3.0}
     assert "| full | 1.00 | 6.00 | 5.00 | 3.00 |" in table({"full": s})
+
+
+def test_inspect_reads_a_bag_cut_short_from_a_reindexed_copy(tmp_path, capsys):
+    # a recording killed before it closed has no index: "Unindexed bag" was all it said
+    try:
+        import rosbag
+        from nav_msgs.msg import Odometry
+        from sos_msgs.msg import MissionStatus
+    except ImportError:
+        pytest.skip("sos_msgs is not built (run ./sos setup)")
+    import rospy
+
+    from sos_py.report.inspect import main
+    bag = tmp_path / "cut.bag"
+    with rosbag.Bag(str(bag), "w", chunk_threshold=2048) as b:
+        for k in range(200):
+            t = rospy.Time.from_sec(1.0 + 0.1 * k)
+            o = Odometry()
+            o.header.stamp, o.pose.pose.position.x, o.pose.pose.orientation.w = t, 0.01 * k, 1.0
+            b.write("/odom", o, t)
+            if k % 20 == 0:
+                b.write("/mission/status", MissionStatus(phase="detect", message=f"step {k}", strategy="full",
+                                                         queries=["cup"], elapsed_s=0.1 * k), t)
+    data = bag.read_bytes()
+    bag.write_bytes(data[:int(len(data) * 0.7)])
+    with pytest.raises(rosbag.ROSBagUnindexedException):
+        rosbag.Bag(str(bag))
+    before = bag.read_bytes()
+    assert main([str(bag), "--out", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert "has no index" in err and f"rosbag reindex {bag}" in err
+    rep = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert len(rep["path"]) > 50 and rep["strategy"] == "full"
+    assert bag.read_bytes() == before                    # the user's file is left as it was

@@ -19,47 +19,76 @@ def _yaw(q) -> float:
     return 2.0 * math.atan2(q.z, q.w)
 
 
-def read_bag(path: Path) -> dict:
+def _open(path: Path, work: Path, notes: list):
+    """The bag for reading; one without an index (a recording cut short) is reindexed in a copy
+    under ``work``, and ``notes`` says so."""
+    import shutil
+
     import rosbag
-    d = {"meta": {}, "truth": [], "path": [], "found": [], "events": [], "recognitions": [],
-         "grid": None, "image": None, "report": None, "topics": {}}
     try:
-        bag = rosbag.Bag(str(path), "r")
+        return rosbag.Bag(str(path), "r")
+    except rosbag.ROSBagUnindexedException:
+        pass
     except Exception as e:  # noqa: BLE001 - rosbag raises several kinds; say which file and why
         raise ValueError(f"cannot read bag {path}: {type(e).__name__}: {e}") from None
-    with bag:
-        for topic, msg, t in bag.read_messages():
-            d["topics"][topic] = d["topics"].get(topic, 0) + 1
-            ts = t.to_sec()
-            if topic == "/mission/meta":
-                d["meta"] = json.loads(msg.data)
-            elif topic == "/mission/report":
-                d["report"] = json.loads(msg.data)
-            elif topic == "/sim/ground_truth/objects":
-                d["truth"] = [{"id": o.id, "class_name": o.class_name, "x": o.pose.position.x,
-                               "y": o.pose.position.y, "yaw": _yaw(o.pose.orientation)} for o in msg.objects]
-            elif topic in ("/odom", "odom"):
-                p = msg.pose.pose
-                d["path"].append((p.position.x, p.position.y, _yaw(p.orientation), ts))
-            elif topic == "/mission/found":
-                d["found"].append({"query": msg.query, "object_id": int(msg.object_id),
-                                   "x": msg.position.point.x, "y": msg.position.point.y,
-                                   "probability": float(msg.confidence), "t": ts})
-            elif topic == "/mission/status":
-                d["events"].append({"phase": msg.phase, "message": msg.message, "t": float(msg.elapsed_s),
-                                    "path_length_m": float(msg.distance_m), "strategy": msg.strategy,
-                                    "queries": list(msg.queries)})
-            elif topic == "/recognitions":
-                d["recognitions"].append({"object_id": int(msg.object_id), "label": msg.best_class or None,
-                                          "prob": float(msg.confidence), "xy": [msg.position.x, msg.position.y],
-                                          "t": ts})
-            elif topic == "/map":
-                d["grid"] = {"data": list(msg.data), "width": msg.info.width, "height": msg.info.height,
-                             "resolution": msg.info.resolution, "origin_x": msg.info.origin.position.x,
-                             "origin_y": msg.info.origin.position.y}
-            elif topic.endswith("image_raw") and msg.encoding == "rgb8":
-                d["image"] = (msg.height, msg.width, bytes(msg.data))
+    copy = work / path.name
+    try:
+        shutil.copyfile(path, copy)
+        with rosbag.Bag(str(copy), "a", allow_unindexed=True) as b:
+            for _ in b.reindex():
+                pass
+        bag = rosbag.Bag(str(copy), "r")
+    except Exception as e:  # noqa: BLE001
+        raise ValueError(f"cannot read bag {path}: it has no index (the recording was cut short) and "
+                         f"reindexing a copy failed ({type(e).__name__}: {e}); try rosbag reindex {path}") from None
+    notes.append(f"{path} has no index (the recording was cut short): read a reindexed copy; "
+                 f"rosbag reindex {path} mends the file itself")
+    return bag
+
+
+def read_bag(path: Path) -> dict:
+    import tempfile
+    d = {"meta": {}, "truth": [], "path": [], "found": [], "events": [], "recognitions": [],
+         "grid": None, "image": None, "report": None, "topics": {}, "notes": []}
+    with tempfile.TemporaryDirectory(prefix="sos_inspect_") as work:
+        with _open(Path(path), Path(work), d["notes"]) as bag:
+            _read(bag, d)
     return d
+
+
+def _read(bag, d: dict) -> None:
+    """Every message of the mission topics into ``d``."""
+    for topic, msg, t in bag.read_messages():
+        d["topics"][topic] = d["topics"].get(topic, 0) + 1
+        ts = t.to_sec()
+        if topic == "/mission/meta":
+            d["meta"] = json.loads(msg.data)
+        elif topic == "/mission/report":
+            d["report"] = json.loads(msg.data)
+        elif topic == "/sim/ground_truth/objects":
+            d["truth"] = [{"id": o.id, "class_name": o.class_name, "x": o.pose.position.x,
+                           "y": o.pose.position.y, "yaw": _yaw(o.pose.orientation)} for o in msg.objects]
+        elif topic in ("/odom", "odom"):
+            p = msg.pose.pose
+            d["path"].append((p.position.x, p.position.y, _yaw(p.orientation), ts))
+        elif topic == "/mission/found":
+            d["found"].append({"query": msg.query, "object_id": int(msg.object_id),
+                               "x": msg.position.point.x, "y": msg.position.point.y,
+                               "probability": float(msg.confidence), "t": ts})
+        elif topic == "/mission/status":
+            d["events"].append({"phase": msg.phase, "message": msg.message, "t": float(msg.elapsed_s),
+                                "path_length_m": float(msg.distance_m), "strategy": msg.strategy,
+                                "queries": list(msg.queries)})
+        elif topic == "/recognitions":
+            d["recognitions"].append({"object_id": int(msg.object_id), "label": msg.best_class or None,
+                                      "prob": float(msg.confidence), "xy": [msg.position.x, msg.position.y],
+                                      "t": ts})
+        elif topic == "/map":
+            d["grid"] = {"data": list(msg.data), "width": msg.info.width, "height": msg.info.height,
+                         "resolution": msg.info.resolution, "origin_x": msg.info.origin.position.x,
+                         "origin_y": msg.info.origin.position.y}
+        elif topic.endswith("image_raw") and msg.encoding == "rgb8":
+            d["image"] = (msg.height, msg.width, bytes(msg.data))
 
 
 def rebuild(d: dict) -> dict:
@@ -109,6 +138,8 @@ def main(argv: list[str]) -> int:
     except ValueError as e:
         print(f"sos inspect: {e}", file=sys.stderr)
         return 2
+    for note in d["notes"]:
+        print(f"sos inspect: note: {note}", file=sys.stderr)
     if not d["events"] and not d["path"]:
         print(f"sos inspect: {bag} holds no mission topics (/mission/status, /odom); topics: "
               f"{', '.join(sorted(d['topics'])) or 'none'}", file=sys.stderr)
