@@ -110,16 +110,20 @@ bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std:
     pts[k] = {*x, *y, *z};
     finite += std::isfinite(*x) && std::isfinite(*y) && std::isfinite(*z);
   }
-  if (finite == 0) {
-    *message = "cloud has no finite points (all " + std::to_string(n) + " are NaN/inf)";
-    return false;
-  }
   const ros::WallTime t0 = ros::WallTime::now();
   const map::MapperInsert r = map_->insert(pts, cloud.width, cloud.height, sensor, base_pose);
   *inserted = r.inserted;
   ROS_DEBUG("octomap_mapper: cloud %zu: %zu points (%zu floor, %zu beyond range) in %.1f ms",
             map_->clouds(), r.stats.points_in, r.stats.points_floor, r.stats.points_clipped,
             (ros::WallTime::now() - t0).toSec() * 1e3);
+  if (finite == 0) {
+    // No depth at all (a wall nearer than the camera's range): inserted as the lockstep tool
+    // inserts it, the robot's footprint free, so a robot that starts facing a wall has a map
+    // to turn in.
+    *message = "cloud has no finite points (all " + std::to_string(n) +
+               " are NaN/inf): only the robot's footprint mapped";
+    return false;
+  }
   return true;
 }
 
