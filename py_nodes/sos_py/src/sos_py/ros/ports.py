@@ -90,8 +90,12 @@ class RosPorts:
     def _on_map(self, msg):
         if abs(yaw_of(msg.info.origin.orientation)) > 1e-3:
             rospy.logwarn_throttle(30, "map origin is rotated; the mission assumes an axis-aligned grid")
-        g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, msg.info.resolution,
-                           msg.info.origin.position.x, msg.info.origin.position.y)
+        try:
+            g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, msg.info.resolution,
+                               msg.info.origin.position.x, msg.info.origin.position.y)
+        except ValueError as e:         # data shorter than width x height: the last good map stays
+            rospy.logwarn_throttle(30, "executive: map refused: %s", e)
+            return
         with self.lock:
             self._grid = g
         self.inputs.saw("map", msg.header.stamp.to_sec())
