@@ -85,11 +85,20 @@ class Faults(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.latest = Latest()
+        from scipy.spatial.transform import Rotation
+
+        from sos_py.common.camera import optical_from_base
         tf = TransformStamped()
         tf.header.frame_id, tf.child_frame_id = "odom", "base_footprint"
         tf.transform.rotation.w = 1.0
+        mount = TransformStamped()            # the Kinect on its mast, as robot.yaml has it
+        mount.header.frame_id, mount.child_frame_id = "base_footprint", "camera_rgb_optical_frame"
+        T = optical_from_base(0.45, 10.0, 0.05)
+        t, q = mount.transform.translation, mount.transform.rotation
+        t.x, t.y, t.z = (float(v) for v in T[:3, 3])
+        q.x, q.y, q.z, q.w = (float(v) for v in Rotation.from_matrix(T[:3, :3]).as_quat())
         cls.tfb = StaticTransformBroadcaster()
-        cls.tfb.sendTransform(tf)
+        cls.tfb.sendTransform([tf, mount])
         cls.frame = render_object_view("mug", 5.0, 30.0)
         cls.info_pub = rospy.Publisher("camera_info", CameraInfo, queue_size=5, latch=True)
         cls.info_pub.publish(camera_info())
