@@ -138,7 +138,7 @@ void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& ms
     const ros::WallTime now = ros::WallTime::now();
     auto it = last_warning_.find(kind);
     if (it == last_warning_.end() || (now - it->second).toSec() > 5.0) {
-      ROS_WARN("octomap_mapper: cloud skipped: %s", why.c_str());
+      ROS_WARN("octomap_mapper: %s%s", inserted ? "" : "cloud skipped: ", why.c_str());
       last_warning_[kind] = now;
     }
   }
