@@ -220,7 +220,7 @@ def params_from_args(args, prog: str, used: tuple[str, ...]) -> dict:
     from load_params."""
     import sys
 
+    over = load_params(args.params, used, lambda line: print(f"{prog}: {line}", file=sys.stderr)) \
+        if getattr(args, "params", None) else {}
     check_package(used)
-    if not getattr(args, "params", None):
-        return {}
-    return load_params(args.params, used, lambda line: print(f"{prog}: {line}", file=sys.stderr))
+    return over

@@ -211,8 +211,8 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     if bad or not strategies or not seeds or not 1 <= a.trials <= MAX_TRIALS or min(seeds) < 0:
         raise ValueError(f"need seeds >= 0, 1 <= trials <= {MAX_TRIALS} and strategies from "
                          f"{', '.join(STRATEGIES)}" + (f" (unknown: {', '.join(bad)})" if bad else ""))
-    check_package(DEMO_SECTIONS)
     overrides = load_params(a.params, DEMO_SECTIONS, lambda s: print(s, file=sys.stderr)) if a.params else None
+    check_package(DEMO_SECTIONS)     # after --params: its checks import less
     queries = parse_list(a.queries, str) if a.queries else None
     try:
         model, path = load_far_model(a.far_model or far_override(overrides))

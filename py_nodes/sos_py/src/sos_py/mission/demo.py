@@ -258,8 +258,8 @@ def main(argv: list[str]) -> int:
     from .models import ModelMissing
     from .simports import PortError
     try:
-        check_package(DEMO_SECTIONS)
         overrides = load_params(args.params, DEMO_SECTIONS, _warn) if args.params else None
+        check_package(DEMO_SECTIONS)
         args.strategy = args.strategy or section("mission", overrides)["strategy"]
         trial_seed(args.seed, args.trial)
     except (ConfigError, MissionInputError) as e:
