@@ -158,3 +158,11 @@ def test_a_p_that_is_no_projection_is_named(P):
     from sos_py.common.camera import DistortionError, Rectifier
     with pytest.raises(DistortionError, match="camera_info P"):
         Rectifier(PinholeCamera(), TUM_D, P)
+def test_undeclared_params_are_named_with_the_closest_declared_one():
+    from sos_py.common.params import check_declared
+    spec = [Param("mission/budget_m", 60.0), Param("mission/strategy", "full"), Param("map_frame", "odom")]
+    check_declared(spec, ["mission/budget_m", "map_frame"])
+    with pytest.raises(ParamError, match=r"unknown parameter ~mission/budget_mm \(did you mean ~mission/budget_m\?\)"):
+        check_declared(spec, ["mission/budget_mm", "map_frame"])
+    with pytest.raises(ParamError, match="and 1 more"):
+        check_declared(spec, ["mission/budget_mm", "mission/stratgy"])

@@ -199,7 +199,7 @@ def _merge(a) -> int:
 
 def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     """Every argument and parameter checked before the first trial; ValueError says what is wrong."""
-    from sos_py.common.config import load_params
+    from sos_py.common.config import check_package, load_params
 
     from .demo import DEMO_SECTIONS, MAX_TRIALS, far_override
     from .models import ModelMissing, load_far_model
@@ -215,6 +215,7 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
         raise ValueError(f"need seeds >= 0, 1 <= trials <= {MAX_TRIALS} and strategies from "
                          f"{', '.join(STRATEGIES)}" + (f" (unknown: {', '.join(bad)})" if bad else ""))
     overrides = load_params(a.params, DEMO_SECTIONS, lambda s: print(s, file=sys.stderr)) if a.params else None
+    check_package(DEMO_SECTIONS)     # after --params: its checks import less
     queries = parse_list(a.queries, str) if a.queries else None
     try:
         model, path = load_far_model(a.far_model or far_override(overrides))
@@ -224,6 +225,13 @@ def _check(a) -> tuple[dict, list[int], list[str], list | None, dict]:
     if unknown:
         raise ValueError(f"unknown quer{'y' if len(unknown) == 1 else 'ies'} {', '.join(unknown)}; "
                          f"the far model {path} knows {', '.join(model.objects)}")
+    from sos_py.sim.arena import DEFAULT_QUERIES
+
+    from .demo import vop_dir_override
+    from .models import fallbacks
+    for note in fallbacks(queries or DEFAULT_QUERIES, a.far_model or far_override(overrides),
+                          vop_dir_override(overrides)):
+        print(f"sos bench mission: note: {note}", file=sys.stderr)
     from sos_py.sim.camera_model import KinectRealism, camera_choice
     camera = "realistic" if KinectRealism.from_yaml(camera_choice(a.camera)).enabled else "ideal"
     settings = {"queries": queries, "perception": a.perception, "camera": camera, "budget_m": a.budget_m,

@@ -16,7 +16,8 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from sos_py.common.config import ConfigError, add_params_argument, load_params, section, workspace_root
+from sos_py.common.config import (ConfigError, add_params_argument, check_package, load_params, section,
+                                  workspace_root)
 
 from .model import STRATEGIES, MissionInputError, MissionParams, np_free
 
@@ -258,6 +259,7 @@ def main(argv: list[str]) -> int:
     from .simports import PortError
     try:
         overrides = load_params(args.params, DEMO_SECTIONS, _warn) if args.params else None
+        check_package(DEMO_SECTIONS)
         args.strategy = args.strategy or section("mission", overrides)["strategy"]
         trial_seed(args.seed, args.trial)
     except (ConfigError, MissionInputError) as e:
@@ -271,6 +273,12 @@ def main(argv: list[str]) -> int:
         print("sos demo: --queries is empty: name at least one object", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else workspace_root() / "out" / f"demo_{args.strategy}_{args.seed}"
+    from sos_py.sim.arena import DEFAULT_QUERIES
+
+    from .models import fallbacks
+    for note in fallbacks(queries or DEFAULT_QUERIES, args.far_model or far_override(overrides),
+                          vop_dir_override(overrides)):
+        _warn(f"sos demo: note: {note}")
     holder = {}
 
     def hook(m):

@@ -103,6 +103,7 @@ class MissionResult:
     viewpoints_visited: int
     events: list                     # [Event]
     visits: list = field(default_factory=list)   # [{'object_id','xy','pose','label','prob','queries'}]
+    notices: list = field(default_factory=list)  # [(t, sentence)]: the ports' notices (node restarts)
 
     @property
     def recovered_all(self) -> bool:
@@ -154,6 +155,10 @@ SPEC = [
           "from this near (0 = plain frontiers of the map)", 0.0, 6.0),
     Param("look_around", True, "look around at the start (six headings), to detect from far all around"),
     Param("look_around_step_m", 0.15, "m, drive along each heading of the look-around (parallax)", 0.05, 1.0),
+    Param("blind_retries", 2, "looks again after a look the camera could not make (no usable cloud: "
+          "all NaN facing a wall, none, stale), each after backing off (0 = never)", 0, 10),
+    Param("blind_backoff_m", 0.4, "m, backing off from the object before looking again after such a "
+          "look", 0.05, 2.0),
     Param("max_recognizer_failures", 3, "recognizer errors in a row (no model, no cloud) that end "
           "the mission", 1, 1000),
     Param("min_blob_views", 2, "views before a blob is trusted as an object", 1, 20),
@@ -195,6 +200,8 @@ class MissionParams:
     coverage_range_m: float = 4.0
     look_around: bool = True
     look_around_step_m: float = 0.15
+    blind_retries: int = 2
+    blind_backoff_m: float = 0.4
     max_recognizer_failures: int = 3
     min_blob_views: int = 2
     max_iterations: int = 200
@@ -218,23 +225,26 @@ class MissionParams:
         d = dict(d or {})
         bad = sorted(set(d) - {p.name for p in SPEC})
         if bad:
-            raise MissionInputError(f"unknown mission parameter(s): {', '.join(bad)}")
+            import difflib
+            close = difflib.get_close_matches(bad[0], [p.name for p in SPEC], n=1)
+            raise MissionInputError(f"unknown mission parameter(s): {', '.join(bad)}"
+                                    + (f" (did you mean '{close[0]}'?)" if close else ""))
         return cls(**d)
 
     @classmethod
     def load(cls, path=None, **overrides) -> "MissionParams":
-        """config/mission.yaml (the 'mission' mapping), with overrides."""
-        import yaml
-
-        from sos_py.common.config import workspace_root
-        p = path or workspace_root() / "py_nodes" / "sos_py" / "config" / "mission.yaml"
+        """The 'mission' mapping of ``path`` (default: the package's config/mission.yaml), with
+        overrides; a missing or unreadable file, or a bad key in it, is an error naming the file."""
+        from sos_py.common.config import ConfigError, package_config, read_yaml
+        p = path or package_config("mission.yaml")
+        data = read_yaml(p, "mission parameter file").get("mission")
+        if not isinstance(data, dict):
+            raise ConfigError(f"mission parameter file {p} has no 'mission' mapping")
+        data = dict(data) | {k: v for k, v in overrides.items() if v is not None}
         try:
-            with open(p) as f:
-                data = (yaml.safe_load(f) or {}).get("mission", {})
-        except OSError:
-            data = {}
-        data.update({k: v for k, v in overrides.items() if v is not None})
-        return cls.from_dict(data)
+            return cls.from_dict(data)
+        except MissionInputError as e:
+            raise MissionInputError(f"{p}: {e}") from None
 
 
 # ----------------------------------------------------------------------------- ports
@@ -253,6 +263,8 @@ class Ports(Protocol):
     def known_objects(self) -> list[str]: ...
     def publish(self, kind: str, data) -> None: ...
     def truth(self) -> list: ...                        # 'oracle' only: [(class, x, y, yaw)]
+    def notices(self) -> list[str]: ...                 # what happened to the stack since the last
+                                                        # call (a perception node restarted, ...)
 
 
 def blob_from(track, far=None) -> Blob:
@@ -286,6 +298,21 @@ def validate_request(queries, known, params: MissionParams) -> list[str]:
     if not params.budget_s > 0:
         raise MissionInputError(f"time budget must be > 0 s, got {params.budget_s:g}")
     return queries
+
+
+def stage_gaps(queries, stages: dict) -> str:
+    """'' when every running stage knows every query; else which queries which stage does not
+    know. ``stages``: stage -> the objects it reported (the far guess: the queries it scores;
+    the near recognizer: its model's classes), None when it reported nothing."""
+    out = []
+    for stage, known in stages.items():
+        if known is None:
+            out.append(f"{stage} has not reported the objects it knows")
+            continue
+        missing = [q for q in queries if q not in known]
+        if missing:
+            out.append(f"{stage} does not know {', '.join(missing)} (it knows {', '.join(known) or 'nothing'})")
+    return "; ".join(out)
 
 
 def np_free(x):

@@ -5,6 +5,8 @@ Blobs are built from the floor segmenter's tracks and the far guess's beliefs by
 recognition the ``recognize`` and ``capture`` services. With ``lockstep`` (the simulator in strict
 lockstep, ``ros/lockstep.py``) every read waits until the tick's detections, beliefs, map and
 odometry have all arrived, and a frame pair left waiting after a goal gets its second frame.
+A perception node that restarts (its /diagnostics status names another process) is a notice
+the mission reports (``notices()``).
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ import time
 import actionlib
 import rospy
 import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, PoseArray, TwistStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
@@ -24,6 +27,7 @@ from sos_msgs.msg import CvopGrid, ExistenceBeliefArray, FloorObjectArray, Groun
 from sos_msgs.msg import ViewpointArray
 from sos_msgs.srv import Recognize, RecognizeRequest
 from std_srvs.srv import Trigger
+from sos_py.common.health import Restarts
 from sos_py.common.wire import decimal_of_f32
 from sos_py.ros.tfwait import lookup_at
 from sos_py.common.transforms import quat_of_yaw, yaw_of
@@ -58,6 +62,8 @@ class RosPorts:
         rospy.Subscriber("beliefs", ExistenceBeliefArray, self._on_beliefs, queue_size=50)
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=5)
         rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=50)
+        self.restarts, self._notices = Restarts(), []
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self._on_diagnostics, queue_size=20)
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         self.step_pub = rospy.Publisher("lockstep/step", TwistStamped, queue_size=5) if lockstep else None
         self.pubs = {"/viewpoints": rospy.Publisher("viewpoints", ViewpointArray, queue_size=2, latch=True),
@@ -86,8 +92,12 @@ class RosPorts:
     def _on_map(self, msg):
         if abs(yaw_of(msg.info.origin.orientation)) > 1e-3:
             rospy.logwarn_throttle(30, "map origin is rotated; the mission assumes an axis-aligned grid")
-        g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, decimal_of_f32(msg.info.resolution),
-                           msg.info.origin.position.x, msg.info.origin.position.y)
+        try:
+            g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, decimal_of_f32(msg.info.resolution),
+                               msg.info.origin.position.x, msg.info.origin.position.y)
+        except ValueError as e:         # data shorter than width x height: the last good map stays
+            rospy.logwarn_throttle(30, "executive: map refused: %s", e)
+            return
         with self.lock:
             self._grid = g
         self.inputs.saw("map", msg.header.stamp.to_sec())
@@ -106,6 +116,16 @@ class RosPorts:
                 self._view_last = (p.x, p.y, yaw)
                 self._views.append((p.x, p.y, yaw))
         self.inputs.saw("odom", msg.header.stamp.to_sec())
+
+    def _on_diagnostics(self, msg):
+        for st in msg.status:
+            values = {kv.key: kv.value for kv in st.values}
+            if "started" in values:
+                note = self.restarts.seen(st.name.split(":")[0], values["started"], values.get("pid", ""))
+                if note:
+                    rospy.logwarn("executive: %s", note)
+                    with self.lock:
+                        self._notices.append(note)
 
     def _on_truth(self, msg):
         self._truth = [(o.class_name, o.pose.position.x, o.pose.position.y, yaw_of(o.pose.orientation))
@@ -132,7 +152,7 @@ class RosPorts:
         """A new mission: nothing of the last one's detections, beliefs or path."""
         with self.lock:
             self._tracks, self._far, self._views, self._view_last = {}, {}, [], None
-            self.travelled, self.t0 = 0.0, rospy.get_time()
+            self.travelled, self.t0, self._notices = 0.0, rospy.get_time(), []
 
     def wait_ready(self, timeout_s: float) -> str:
         """'' when map, tf and move_base are there; else what is missing. Wall time: in lockstep
@@ -184,6 +204,11 @@ class RosPorts:
 
     def known_objects(self):
         return self.known
+
+    def notices(self):
+        with self.lock:
+            out, self._notices = self._notices, []
+        return out
 
     def navigate_to(self, pose, stop) -> NavOutcome:
         g = MoveBaseGoal()
