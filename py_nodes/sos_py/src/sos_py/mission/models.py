@@ -1,8 +1,10 @@
 """The trained models a mission needs, found where their modules put them, with clear errors.
 
-* far GMMs: ``config/far.yaml`` ``model`` (``./sos train far --library``), or ``--far-model``;
-* VOPs: ``config/vop.yaml`` ``dir`` (``./sos train vop``). A class without a trained VOP gets an
-  **interim** VOP from the library's shape metadata (``interim_vop``), said in the report.
+* far GMMs: ``--far-model``, else the catalogue's model when objects were enrolled
+  (``./sos enroll``), else ``config/far.yaml`` ``model`` (``./sos train far --library``);
+* VOPs: an enrolled object's own (``ROOT/<name>/vop.json``), else ``config/vop.yaml`` ``dir``
+  (``./sos train vop``). A class without a trained VOP gets an **interim** VOP from the
+  catalogue's shape metadata (``interim_vop``), said in the report.
 """
 from __future__ import annotations
 
@@ -20,8 +22,12 @@ class ModelMissing(RuntimeError):
 
 def far_model_path(explicit: str | None = None) -> Path:
     import yaml
+    from sos_py.catalogue import default as catalogue
     if explicit:
         return Path(explicit)
+    enrolled = catalogue().far_model()
+    if enrolled is not None:
+        return enrolled
     cands = []
     try:
         cfg = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml"))
@@ -58,9 +64,9 @@ def load_far_model(explicit: str | None = None):
 def interim_vop(class_name: str):
     """A VOP from the object's shape until ``./sos train vop`` made one: uniform for symmetric
     objects; for slim objects with a wide body, best facing the wide side (002 Fig. 4a)."""
-    from sos_py.sim.objects import get_class
+    from sos_py.catalogue import default as catalogue
     from sos_py.vop.vop import Vop
-    cls = get_class(class_name)
+    cls = catalogue().get(class_name)
     edges = np.array([0.75, 1.0, 1.25, 1.5, 1.75, 2.0])
     ang = (np.arange(36) + 0.5) * 10.0
     ring = np.array([0.92, 0.9, 0.85, 0.7, 0.5])
@@ -73,7 +79,7 @@ def interim_vop(class_name: str):
     else:
         prof = np.full(len(ang), 0.95)
     p = np.clip(prof[:, None] * ring[None, :], 0, 1)
-    return Vop(class_name, 10.0, edges, p, provenance={"kind": "interim", "from": "sos_py.sim.objects "
+    return Vop(class_name, 10.0, edges, p, provenance={"kind": "interim", "from": "the object catalogue's "
                                                        "symmetry/size metadata", "slim_wide": cls.slim_wide})
 
 
@@ -82,11 +88,12 @@ def load_vops(classes, directory: Path | None = None) -> tuple[dict, dict]:
     else vop.yaml's ``dir``."""
     from sos_py.vop.config import vop_dir
     from sos_py.vop.vop import Vop, VopError
+    from sos_py.catalogue import default as catalogue
     out, src = {}, {}
     d = directory or vop_dir()
     for c in classes:
-        for ext in (".json", ".npz"):
-            f = d / f"{c}{ext}"
+        own = catalogue().vop_file(c)
+        for f in ([own] if own else []) + [d / f"{c}{ext}" for ext in (".json", ".npz")]:
             if f.is_file():
                 try:
                     out[c] = Vop.load(f)

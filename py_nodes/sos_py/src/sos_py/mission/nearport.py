@@ -33,10 +33,15 @@ class NearPortError(PortError):
 
 
 def default_model() -> Path:
-    """$SOS_NEAR_MODEL, else the committed library model (cpp_nodes/sos_cpp/models/near_library)."""
+    """$SOS_NEAR_MODEL, else the catalogue's model when objects were enrolled, else the committed
+    library model (cpp_nodes/sos_cpp/models/near_library)."""
     env = os.environ.get("SOS_NEAR_MODEL")
     if env:
         return Path(env)
+    from sos_py.catalogue import default as catalogue
+    enrolled = catalogue().near_model()
+    if enrolled is not None:
+        return enrolled
     from sos_py.common.config import workspace_root
     return workspace_root() / "cpp_nodes" / "sos_cpp" / "models" / "near_library"
 

@@ -45,6 +45,7 @@ class ObjectClass:
     color: str            # dominant colour name, what a far view sees
     slim_wide: bool = False  # asymmetric: a slim side and a wide body (viewpoint-dependent)
     material: str = "matte"  # to the Kinect's IR: matte, glossy or metal (kinect.yaml depth/materials)
+    drawn_as: str = ""       # an enrolled object drawn as this library class (same mesh and print)
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -75,10 +76,11 @@ class ObjectClass:
         """(OBJ mesh, PNG atlas) in the cache, generated on first use."""
         key = textures.stable_seed(repr(self.parts), textures.CACHE_VERSION)
         d = textures.cache_dir() / "objects"
-        obj = d / f"{self.name}_{key:08x}.obj"
-        png = d / f"{self.name}_{key:08x}.png"
+        base = self.drawn_as or self.name
+        obj = d / f"{base}_{key:08x}.obj"
+        png = d / f"{base}_{key:08x}.png"
         if not (obj.exists() and png.exists()):
-            text, atlas = meshes.build_mesh(self.parts, seed=textures.stable_seed(self.name))
+            text, atlas = meshes.build_mesh(self.parts, seed=textures.stable_seed(base))
             d.mkdir(parents=True, exist_ok=True)
             textures.write_png(png, atlas)
             tmp = obj.with_suffix(".tmp")
@@ -261,11 +263,31 @@ LIBRARY: dict[str, ObjectClass] = _library()
 
 
 def get_class(name: str, where: str = "") -> ObjectClass:
-    """The class called ``name``; UnknownObjectClass (naming it and the known ones) otherwise."""
+    """The class called ``name``; an object enrolled in the catalogue from a simulated capture
+    is drawn as the library class it was captured from (``sim_class``), under its own name;
+    UnknownObjectClass (naming it and the known ones) otherwise."""
     try:
         return LIBRARY[name]
     except (KeyError, TypeError):
+        pass
+    enrolled = _enrolled_class(name)
+    if enrolled is None:
         raise UnknownObjectClass(str(name), where) from None
+    return enrolled
+
+
+def _enrolled_class(name) -> ObjectClass | None:
+    from dataclasses import replace
+
+    from sos_py.catalogue import CatalogueError
+    from sos_py.catalogue import default as catalogue
+    try:
+        o = catalogue().objects.get(name)
+    except (CatalogueError, RuntimeError):
+        return None
+    if o is None or o.source != "enrolled" or o.sim_class not in LIBRARY:
+        return None
+    return replace(LIBRARY[o.sim_class], name=o.name, drawn_as=o.sim_class)
 
 
 def groups() -> dict[str, list[str]]:
