@@ -13,6 +13,8 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("demo", None): ("sos_py.mission.demo", "a search mission in simulation; report, path picture and bag in out/<run>/"),
     ("sim", None): ("sos_py.sim.cli", "render an arena: camera view at a distance and a labelled top view (PNG)"),
     ("sim", "frames"): ("sos_py.sim.frames", "RGB/depth PNGs of a short drive, ideal and realistic Kinect side by side"),
+    ("sim", "capture"): ("sos_py.sim.capture", "record an enrollment capture bag of a catalogue object (circle 0.8-1.5 m, pass 5-3 m)"),
+    ("enroll", None): ("sos_py.enroll.cli", "enroll a new object from a capture bag: far GMM, near BoW + SVM, VOP"),
     ("sim", "kinect-stats"): ("sos_py.sim.kinect_stats", "noise, depth steps and holes of real (PCD) or simulated Kinect frames"),
     ("segment", None): ("sos_py.floor.cli", "find floor objects in FRAME1 FRAME2 and write JSON (and an overlay)"),
     ("clusters", None): ("sos_py.near.cli", "plane + Euclidean clusters of a PCD file (C++/PCL) as JSON"),
