@@ -265,13 +265,16 @@ def generate_arena(seed: int, n_objects: int = 20, queries=DEFAULT_QUERIES,
         arena.furniture = _place_furniture(rng, bounds, int(rng.integers(2, 5)))
 
     classes: list[tuple[str, str]] = [(q, "query") for q in queries]
+    # an enrolled query is drawn as a library class: that class is no distractor or clutter
+    # (two identical objects, one of them not the query)
+    taken = set(queries) | {get_class(q).drawn_as for q in queries}
     for q in queries:
-        alikes = [c for c in LIBRARY[q].look_alikes() if c not in queries]
+        alikes = [c for c in get_class(q).look_alikes() if c not in taken]
         if not alikes:
             raise ValueError(f"query '{q}' has no look-alike that is not itself a query "
-                             f"(group '{LIBRARY[q].group}')")
+                             f"(group '{get_class(q).group}')")
         classes += [(str(rng.choice(alikes)), "distractor") for _ in range(2)]
-    others = [c for c in sorted(LIBRARY) if c not in queries]
+    others = [c for c in sorted(LIBRARY) if c not in taken]
     while len(classes) < n_objects:
         classes.append((str(rng.choice(others)), "clutter"))
 
@@ -279,7 +282,7 @@ def generate_arena(seed: int, n_objects: int = 20, queries=DEFAULT_QUERIES,
     x0, y0, x1, y1 = bounds
     placed: list[PlacedObject] = []
     for i, (cname, role) in enumerate(classes):
-        rad = LIBRARY[cname].footprint_radius
+        rad = get_class(cname).footprint_radius
         for _attempt in range(2000):
             x = float(rng.uniform(x0 + 0.35, x1 - 0.35))
             y = float(rng.uniform(y0 + 0.35, y1 - 0.35))

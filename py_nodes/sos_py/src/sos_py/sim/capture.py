@@ -20,7 +20,6 @@ import sys
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from .record_bag import TOPICS, URDF
 
