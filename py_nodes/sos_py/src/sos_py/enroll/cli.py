@@ -39,6 +39,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--near-views", type=int, default=48, help="rendered near views per built-in object")
     ap.add_argument("--near-classes", default=None, help="comma-separated built-in classes the near model "
                     "keeps (default all)")
+    ap.add_argument("--svm-search", action="store_true", help="choose the near SVMs' C and gamma by "
+                    "cross-validation (default: those of the built-in near model, faster)")
+    ap.add_argument("--threads", type=int, default=2, help="threads of the near feature extraction")
     ap.add_argument("--every", type=int, default=1, help="use every N-th frame of the bag")
     ap.add_argument("--jobs", type=int, default=1, help="processes for rendering built-in views")
     ap.add_argument("--seed", type=int, default=1)
@@ -77,20 +80,64 @@ def _print_model(title: str, rep: dict) -> None:
     print(f"  {title:<5} " + ", ".join(f"{k} {v}" for k, v in rep.items()))
 
 
-def enroll(args, log=print) -> dict:
+class _Clock:
+    """Wall seconds per stage, for the report."""
+
+    def __init__(self):
+        self.t0 = self.last = time.monotonic()
+        self.stages: dict[str, float] = {}
+
+    def lap(self, name: str) -> None:
+        now = time.monotonic()
+        self.stages[name] = round(now - self.last, 1)
+        self.last = now
+
+
+def _near_model(args, cat: Catalogue, stage: Path, train) -> dict:
+    """The object's clouds written and the near model retrained with every other class."""
+    from sos_py.mission.nearport import default_model
+
+    from .near_entry import builtin_training_set, svm_parameters, train_near, training_folder, write_clouds
+    write_clouds(stage / args.name / "near", train)
+    builtin = [c for c in (args.near_classes.split(",") if args.near_classes else
+                           [n for n in cat.names() if cat.get(n).source == "builtin"]) if c != args.name]
+    data = builtin_training_set(builtin, args.near_views, args.seed, args.jobs)
+    enrolled = {n: cat.object_dir(n) / "near" for n in cat.enrolled() if n != args.name}
+    enrolled[args.name] = stage / args.name / "near"
+    folder = training_folder(stage / "near_data", data, builtin, enrolled)
+    svm = None if args.svm_search else svm_parameters(default_model())
+    return train_near(folder, stage / "near", args.seed, svm, args.threads)
+
+
+def _entry(args, cat, far, views, frames, summary, centre, gaps) -> CatalogueObject:
+    own = far.train_vectors[far.train_object == len(far.objects) - 1]
+    group = args.group or _look_alike_group(cat, far, args.name, own) or f"enrolled_{args.name}"
+    return CatalogueObject(
+        name=args.name, size=_size([v.points for v in views]), symmetry="none", group=group,
+        source="enrolled", sim_class=_sim_class(summary, centre),
+        models={"far": "_models/far.npz", "near": "_models/near", "vop": f"{args.name}/vop.json",
+                "vop_partial": bool(gaps)},
+        provenance={"bag": str(args.bag), "frames": len(frames), "views": len(views),
+                    "command": "./sos enroll " + " ".join(sys.argv[1:]),
+                    "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())})
+
+
+def enroll(args) -> dict:
+    """Read, segment, build the three models in a staging folder, commit; the report."""
     from sos_py.common.executor import progress
 
     from .bag import read_capture
     from .far_entry import enroll_far
-    from .near_entry import (build_vop, builtin_training_set, split_views, train_near, training_folder,
-                             write_clouds)
+    from .near_entry import build_vop, split_views
     from .segment import angle_gaps, segment_capture
 
-    t0 = time.monotonic()
+    clock = _Clock()
     cat = Catalogue(enrolled_root=args.catalogue)
     cat.check_new(args.name, args.replace)
     frames, summary = read_capture(args.bag, args.every)
+    clock.lap("read")
     views, centre = segment_capture(frames, progress=progress)
+    clock.lap("segment")
     train, held = split_views(views)
     gaps = angle_gaps([v.azimuth_deg for v in views if v.distance_m <= 2.0])
     stage = cat.root / f"_staging_{args.name}"
@@ -100,41 +147,28 @@ def enroll(args, log=print) -> dict:
         far, far_rep = enroll_far(base, args.name, views, {"bag": str(args.bag), "base": base_path.name},
                                   seed=args.seed)
         far.save(stage / "far.npz")
-        obj_dir = stage / args.name
-        write_clouds(obj_dir / "near", train)
-        builtin = [c for c in (args.near_classes.split(",") if args.near_classes else
-                               [n for n in cat.names() if cat.get(n).source == "builtin"]) if c != args.name]
-        data = builtin_training_set(builtin, args.near_views, args.seed, args.jobs)
-        enrolled = {n: cat.object_dir(n) / "near" for n in cat.enrolled() if n != args.name}
-        enrolled[args.name] = obj_dir / "near"
-        folder = training_folder(stage / "near_data", data, builtin, enrolled)
-        near_sum = train_near(folder, stage / "near", args.seed)
+        clock.lap("far")
+        near_sum = _near_model(args, cat, stage, train)
+        clock.lap("near")
         vop, held_acc = build_vop(args.name, stage / "near", held, gaps, stage / "vop_work")
-        vop.save(obj_dir / "vop.json")
+        vop.save(stage / args.name / "vop.json")
         shutil.rmtree(stage / "vop_work", ignore_errors=True)
-        group = args.group or _look_alike_group(cat, far, args.name, far.train_vectors[far.train_object == len(far.objects) - 1]) \
-            or f"enrolled_{args.name}"
-        sim_class = _sim_class(summary, centre)
-        obj = CatalogueObject(name=args.name, size=_size([v.points for v in views]), symmetry="none", group=group,
-                              source="enrolled", sim_class=sim_class,
-                              models={"far": "_models/far.npz", "near": "_models/near", "vop": f"{args.name}/vop.json",
-                                      "vop_partial": bool(gaps)},
-                              provenance={"bag": str(args.bag), "frames": len(frames), "views": len(views),
-                                          "command": "./sos enroll " + " ".join(sys.argv[1:]) if sys.argv else "",
-                                          "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())})
+        clock.lap("vop")
+        obj = _entry(args, cat, far, views, frames, summary, centre, gaps)
         _commit(cat, stage, obj, args.replace)
     finally:
         shutil.rmtree(stage, ignore_errors=True)
-    near_rep = {"views": len(train), "held_out": len(held), "classes": len(near_sum["classes"]),
-                "cv_accuracy": round(near_sum["cv_accuracy"], 3),
-                "distances_m": _span([v.distance_m for v in train])}
-    vop_rep = {"views": len(held), "held_out_accuracy": round(held_acc, 3), "partial": bool(gaps),
-               "angle_bin_deg": vop.angle_bin_deg, "distances_m": _span([v.distance_m for v in held])}
-    return {"name": args.name, "frames": len(frames), "views": len(views), "centre": [round(float(c), 3) for c in centre],
-            "size_m": list(obj.size), "group": group, "sim_class": sim_class, "missing_deg": gaps,
+    return {"name": args.name, "frames": len(frames), "views": len(views),
+            "centre": [round(float(c), 3) for c in centre], "size_m": list(obj.size), "group": obj.group,
+            "sim_class": obj.sim_class, "missing_deg": gaps,
             "far": {k: v for k, v in far_rep.items() if k != "azimuths"} | {"angles": _angles(far_rep["azimuths"])},
-            "near": near_rep | {"angles": _angles([v.azimuth_deg for v in train])}, "vop": vop_rep,
-            "wall_s": round(time.monotonic() - t0, 1)}
+            "near": {"views": len(train), "held_out": len(held), "classes": len(near_sum["classes"]),
+                     "cv_accuracy": round(near_sum["cv_accuracy"], 3),
+                     "distances_m": _span([v.distance_m for v in train]),
+                     "angles": _angles([v.azimuth_deg for v in train])},
+            "vop": {"views": len(held), "held_out_accuracy": round(held_acc, 3), "partial": bool(gaps),
+                    "angle_bin_deg": vop.angle_bin_deg, "distances_m": _span([v.distance_m for v in held])},
+            "wall_s": round(time.monotonic() - clock.t0, 1), "stage_s": clock.stages}
 
 
 def _span(vals) -> str:
@@ -182,6 +216,7 @@ def main(argv: list[str]) -> int:
         return 1
     print(f"enrolled '{rep['name']}' from {rep['frames']} frames ({rep['views']} with the object) in "
           f"{rep['wall_s']:.0f} s: size {' x '.join(f'{v * 100:.1f}' for v in rep['size_m'])} cm, group {rep['group']}")
+    print("  time  " + ", ".join(f"{k} {v:.0f} s" for k, v in rep["stage_s"].items()))
     _print_model("far", rep["far"])
     _print_model("near", rep["near"])
     _print_model("vop", rep["vop"])

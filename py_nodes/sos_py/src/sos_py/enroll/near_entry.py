@@ -70,9 +70,27 @@ def builtin_training_set(classes, n_views: int, seed: int = 1, jobs: int = 1) ->
     return render_training_set(root, list(classes), n_views, seed, jobs=jobs)
 
 
-def train_near(data: Path, model: Path, seed: int = 1) -> dict:
+def svm_parameters(model: Path) -> tuple[float, float] | None:
+    """(C, gamma) a trained near model chose by cross-validation (its classifier.yaml)."""
+    import re
+    try:
+        text = (model / "classifier.yaml").read_text()
+    except OSError:
+        return None
+    c = re.search(r"^C:\s*([0-9.eE+-]+)", text, re.M)
+    g = re.search(r"^gamma:\s*([0-9.eE+-]+)", text, re.M)
+    return (float(c.group(1)), float(g.group(1))) if c and g else None
+
+
+def train_near(data: Path, model: Path, seed: int = 1, svm: tuple[float, float] | None = None,
+               threads: int = 1) -> dict:
+    """``./sos train near``'s training on ``data``; with ``svm`` = (C, gamma) the SVMs skip the
+    cross-validated grid search (the built-in model's choice; Platt is still fitted by CV)."""
     from sos_py.near.train import train
-    return train(data, model, seed=seed)
+    extra = ["--threads", str(int(threads))]
+    if svm:
+        extra += ["--C", repr(svm[0]), "--gamma", repr(svm[1])]
+    return train(data, model, seed=seed, extra=extra)
 
 
 def build_vop(name: str, model: Path, held, gaps, work: Path, angle_bin_deg: float = 30.0):
