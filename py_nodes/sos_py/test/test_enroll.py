@@ -73,7 +73,10 @@ def test_enroll_from_a_simulated_capture(capture, tmp_path, monkeypatch, capsys)
     assert "enrolled 'my_mug'" in out and "far" in out and "vop" in out
     rep = json.loads((tmp_path / "rep.json").read_text())
     assert rep["views"] >= 12 and rep["far"]["views"] > rep["views"] and rep["near"]["held_out"] >= 2
-    assert rep["sim_class"] == "mug" and rep["group"] == "white"      # the far model confuses it with cup
+    # the look-alike group is the far model's best confusion (cup's 'white' on the ideal camera's
+    # model, none on the realistic one's) or a group of its own: never an unknown group
+    groups = set(C.reload().groups()) | {"enrolled_my_mug"}
+    assert rep["sim_class"] == "mug" and rep["group"] in groups
     monkeypatch.setenv("SOS_CATALOGUE", str(root))
     cat = C.reload()
     try:
