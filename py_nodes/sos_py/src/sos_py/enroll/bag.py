@@ -3,7 +3,7 @@
 Topics are the Kinect driver's and the base's (``sim.record_bag.TOPICS``, what
 ``./sos sim capture`` and ``record.launch`` write): RGB (rgb8/bgr8), registered depth (32FC1 m
 or 16UC1 mm), the RGB camera_info, and the camera pose from /tf_static (base -> optical) and
-odom -> base (/odom or /tf). Lens distortion in camera_info.D is ignored (a few pixels at the
+odom -> base from /odom (the nearest message within 0.2 s). Lens distortion in camera_info.D is ignored (a few pixels at the
 image border; the object is at the centre).
 """
 from __future__ import annotations
