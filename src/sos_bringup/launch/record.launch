@@ -1,8 +1,9 @@
 <launch>
-  <!-- Record what ./sos inspect needs to turn a mission back into its report and pictures, and
-       what `rosbag play` needs to drive rviz: images at a reduced rate (topic_tools throttle),
-       detections, beliefs, CVOPs, viewpoints, plans, map, odometry, results and mission status.
-       Ground truth (sim only) is recorded for scoring, never read by the pipeline. -->
+  <!-- Record a mission: the report topics ./sos inspect turns back into its report and pictures
+       (sos_py/mission/topics.py REPORT_TOPICS, the names ./sos demo's mission.bag uses too), and
+       what `rosbag play` needs to drive rviz (VIEW_TOPICS). RGB images at a reduced rate (topic_tools
+       throttle). Ground truth (sim only) is recorded for scoring, never read by the pipeline.
+       test_record_topics.py keeps this list and topics.py equal. -->
   <arg name="bag" default="$(env HOME)/sos_mission.bag" doc="output bag file"/>
   <arg name="camera" default="camera"/>
   <arg name="image_rate" default="1.0" doc="Hz of the recorded RGB images"/>
@@ -10,10 +11,9 @@
         args="messages $(arg camera)/rgb/image_raw $(arg image_rate) record/rgb/image_raw"/>
   <node pkg="rosbag" type="record" name="record_mission" output="screen"
         args="-O $(arg bag) --lz4
-              record/rgb/image_raw $(arg camera)/rgb/camera_info
-              detections beliefs viewpoints viewpoint_poses cvops cvop_map plan plan_path candidates
-              map odom tf tf_static
-              mission_status find_objects/goal find_objects/feedback find_objects/result
-              near/clusters navigator/plan
-              sim_ground_truth/objects"/>
+              mission/meta mission/status mission/found mission/report recognitions odom map
+              record/rgb/image_raw sim_ground_truth/objects
+              $(arg camera)/rgb/camera_info detections beliefs viewpoints viewpoint_poses cvops cvop_map
+              plan plan_path candidates tf tf_static find_objects/goal find_objects/feedback
+              find_objects/result near/clusters navigator/plan"/>
 </launch>

@@ -42,7 +42,7 @@ class Agreement(unittest.TestCase):
         strategy, queries = rospy.get_param("~strategy"), rospy.get_param("~queries")
         ref = demo_report(seed, trial, strategy, queries)
         events = []
-        rospy.Subscriber("mission_status", MissionStatus, lambda m: events.append(_event(m)), queue_size=1000)
+        rospy.Subscriber("mission/status", MissionStatus, lambda m: events.append(_event(m)), queue_size=1000)
         client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
         self.assertTrue(client.wait_for_server(rospy.Duration(180)), "no find_objects action server")
         client.send_goal(FindObjectsGoal(queries=queries.split(","), strategy=strategy,
@@ -52,7 +52,7 @@ class Agreement(unittest.TestCase):
         except (Stalled, TimeoutError) as e:
             self.fail(str(e))
         res = client.get_result()
-        time.sleep(1.0)                     # the last mission_status
+        time.sleep(1.0)                     # the last mission/status
         diff = first_difference(compact_events(events), compact_events(ref["events"]))
         self.parting = f"; first parting at event {diff['index']}: ROS {diff['event']}, demo " \
             f"{diff['event_other']}" if diff else ""

@@ -157,6 +157,8 @@ def run_trial(seed: int, queries=None, strategy: str = "full", out_dir: Path | N
         cancel_hook(mission)
     try:
         res = mission.run()
+        if rec is not None:
+            rec.string("/mission/report", res.to_dict(), ports.time())
     finally:
         if rec is not None:
             rec.close(ports.time())

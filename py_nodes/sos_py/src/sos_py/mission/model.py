@@ -109,6 +109,10 @@ class MissionResult:
     def recovered_all(self) -> bool:
         return {f.query for f in self.found} >= set(self.queries)
 
+    def to_dict(self) -> dict:
+        """The result as ``mission/report`` carries it (JSON-friendly)."""
+        return np_free(asdict(self) | {"recovered_all": self.recovered_all})
+
 
 # ----------------------------------------------------------------------------- parameters
 SPEC = [

@@ -1,22 +1,12 @@
-"""Write a mission to a rosbag (rosbag's Python API needs no master) with the topics that
-``launch/record.launch`` records from a live run, so ``./sos inspect`` reads both alike.
+"""Write a mission to a rosbag (rosbag's Python API needs no master) under the topic names
+the live stack publishes and ``launch/record.launch`` records (``mission/topics.py``), so
+``./sos inspect`` reads both alike. Frame ``odom`` (the map frame of the stack: odom at start).
 
-Topics (frame ``odom``, the map frame of the stack: odom at start):
-  /mission/meta          std_msgs/String           JSON: strategy, seed, queries, arena (once)
-  /mission/status        sos_msgs/MissionStatus    every phase change
-  /mission/found         sos_msgs/FoundObject      every find
-  /mission/report        std_msgs/String           JSON report at the end
-  /odom                  nav_msgs/Odometry         robot pose every 5 cm
-  /path                  nav_msgs/Path             the path so far (every 5 s and at the end)
-  /map                   nav_msgs/OccupancyGrid    every 5 s and at the end
-  /camera/rgb/image_raw  sensor_msgs/Image         320x240 at ``record_every_s``
-  /detections            sos_msgs/FloorObjectArray far detections
-  /beliefs               sos_msgs/ExistenceBeliefArray
-  /viewpoints            sos_msgs/ViewpointArray
-  /cvops                 sos_msgs/CvopGrid         one per candidate
-  /plan                  sos_msgs/SearchPlan
-  /recognitions          sos_msgs/RecognitionResult
-  /sim/ground_truth/objects sos_msgs/GroundTruthObjectArray (evaluation only, once)
+Beyond the report topics of ``topics.REPORT_TOPICS`` (``/odom`` every 5 cm, ``/map`` every 5 s
+and at the end, ``/record/rgb/image_raw`` 320x240 at ``record_every_s``), it writes what the
+stack publishes for rviz: ``/detections``, ``/beliefs``, ``/viewpoints``, ``/viewpoint_poses``,
+``/cvops``, ``/cvop_map``, ``/plan``, ``/plan_path``, and ``/path`` (nav_msgs/Path, the path so
+far: the demo's only topic the live stack has not).
 """
 from __future__ import annotations
 
@@ -90,33 +80,15 @@ class BagRecorder:
             g.pose.orientation = _quat(float(o.yaw))
             g.size.x, g.size.y, g.size.z = (float(v) for v in o.size)
             a.objects.append(g)
-        self.write("/sim/ground_truth/objects", a, t)
+        self.write("/sim_ground_truth/objects", a, t)
 
     def event(self, ev, strategy, queries, found, budget_s):
-        from sos_msgs.msg import MissionStatus
-        m = MissionStatus()
-        m.header.stamp, m.header.frame_id = _stamp(ev.t), "odom"
-        m.phase, m.strategy, m.queries = ev.phase, strategy, list(queries)
-        m.found = [self.found_msg(f) for f in found]
-        m.n_candidates = int(len(ev.data.get("candidates", [])))
-        m.distance_m, m.elapsed_s, m.budget_s = ev.path_length_m, ev.t, budget_s
-        m.message = ev.message
-        m.data_json = json.dumps(ev.data)
-        self.write("/mission/status", m, ev.t)
-        if ev.phase == "recognize" and ev.data.get("found"):
-            self.write("/mission/found", m.found[-1], ev.t)
+        for topic, m in event_msgs(ev, strategy, queries, found, budget_s, _stamp(ev.t)):
+            self.write("/" + topic, m, ev.t)
         if ev.t - self._last_map >= self.every and self.grid_fn is not None:
             self._last_map = ev.t
             self.write("/map", grid_msg(self.grid_fn(), ev.t), ev.t)
             self.write("/path", path_msg(self.path_fn(), ev.t), ev.t)
-
-    def found_msg(self, f):
-        from sos_msgs.msg import FoundObject
-        m = FoundObject()
-        m.query, m.object_id, m.confidence = f.query, max(0, int(f.object_id)), float(f.probability)
-        m.position.header.frame_id = "odom"
-        m.position.point.x, m.position.point.y = float(f.x), float(f.y)
-        return m
 
     def pose(self, p, t):
         from nav_msgs.msg import Odometry
@@ -134,7 +106,7 @@ class BagRecorder:
         m.header.stamp, m.header.frame_id = _stamp(t), "camera_rgb_optical_frame"
         m.height, m.width, m.encoding, m.step = 240, 320, "rgb8", 960
         m.data = small.tobytes()
-        self.write("/camera/rgb/image_raw", m, t)
+        self.write("/record/rgb/image_raw", m, t)
 
     def detections(self, sightings, pending, guesser, t):
         """What the floor_segmenter and far_guess nodes publish for a segmented pair."""
@@ -177,6 +149,40 @@ class BagRecorder:
             self.write("/path", path_msg(self.path_fn(), t), t)
         self.closed = True
         self.bag.close()
+
+
+def found_msg(f, frame: str = "odom"):
+    """A find (``mission.model.Found``) as the executive and the bag give it."""
+    from sos_msgs.msg import FoundObject
+    m = FoundObject()
+    m.query, m.object_id, m.confidence = f.query, max(0, int(f.object_id)), float(f.probability)
+    m.position.header.frame_id = frame
+    m.position.point.x, m.position.point.y = float(f.x), float(f.y)
+    return m
+
+
+def status_msg(ev, strategy, queries, found, budget_s, stamp, frame: str = "odom"):
+    """A mission event (``mission.model.Event``) as ``mission/status``: the same on both stacks."""
+    from sos_msgs.msg import MissionStatus
+    m = MissionStatus()
+    m.header.stamp, m.header.frame_id = stamp, frame
+    m.phase, m.strategy, m.queries = ev.phase, strategy, list(queries)
+    m.found = [found_msg(f, frame) for f in found]
+    m.n_candidates = int(len(ev.data.get("candidates", [])))
+    m.distance_m, m.elapsed_s, m.budget_s = ev.path_length_m, ev.t, budget_s
+    m.message = ev.message
+    m.data_json = json.dumps(ev.data)
+    return m
+
+
+def event_msgs(ev, strategy, queries, found, budget_s, stamp, frame: str = "odom") -> list:
+    """(topic, message) pairs of a mission event: ``mission/status``, and ``mission/found`` when
+    the event is a find (the newest of ``found``)."""
+    m = status_msg(ev, strategy, queries, found, budget_s, stamp, frame)
+    out = [("mission/status", m)]
+    if ev.phase == "recognize" and ev.data.get("found") and m.found:
+        out.append(("mission/found", m.found[-1]))
+    return out
 
 
 def build_msgs(kind, data, t, grid=None) -> list:

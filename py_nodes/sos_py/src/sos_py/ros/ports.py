@@ -24,6 +24,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from visualization_msgs.msg import Marker, MarkerArray
 
 from sos_msgs.msg import CvopGrid, ExistenceBeliefArray, FloorObjectArray, GroundTruthObjectArray, SearchPlan
+from sos_msgs.msg import RecognitionResult
 from sos_msgs.msg import ViewpointArray
 from sos_msgs.srv import Recognize, RecognizeRequest
 from std_srvs.srv import Trigger
@@ -73,6 +74,8 @@ class RosPorts:
                      "/cvop_map": rospy.Publisher("cvop_map", OccupancyGrid, queue_size=2, latch=True),
                      "/plan_path": rospy.Publisher("plan_path", Path, queue_size=2, latch=True)}
         self.markers = rospy.Publisher("candidates", MarkerArray, queue_size=2, latch=True)
+        # every answer, for the recording (mission/topics.py): what ./sos inspect draws as visits
+        self.recognitions = rospy.Publisher("recognitions", RecognitionResult, queue_size=20)
         self._truth_sub = None
 
     # --------------------------------------------------------------- callbacks
@@ -265,6 +268,8 @@ class RosPorts:
             res = rospy.ServiceProxy("recognize", Recognize)(req).result
         except (rospy.ROSException, rospy.ServiceException) as e:
             return Recognition(None, 0.0, message=f"recognize service: {e}", failed=True, status=ERROR)
+        res.object_id, res.header.stamp = max(0, int(object_id)), rospy.Time.now()
+        self.recognitions.publish(res)
         pos = (res.position.x, res.position.y) if res.n_points else None
         return recognition(res.status or ERROR, res.classes, res.probabilities, res.n_points, res.n_returns,
                            res.n_frames, len(res.frame_status) or 1, pos, res.error)

@@ -19,8 +19,9 @@ from pathlib import Path
 
 
 # what a trial's bag holds: the mission's decisions and the far stage's inputs and outputs
-BAG_TOPICS = ("/mission_status", "/detections", "/beliefs", "/odom", "/map", "/viewpoints",
-              "/plan", "/recognitions", "/tf", "/tf_static", "/clock", "/lockstep/step")
+BAG_TOPICS = ("/mission/meta", "/mission/status", "/mission/found", "/mission/report", "/detections", "/beliefs",
+              "/odom", "/map", "/viewpoints", "/plan", "/recognitions", "/tf", "/tf_static", "/clock",
+              "/lockstep/step")
 
 
 def free_port() -> int:
@@ -144,7 +145,7 @@ def _mission(seed, trial, strategy, queries, budget_s, timeout_s, t_wall, log_pa
     rospy.init_node(f"sos_bench_trial_{os.getpid()}", anonymous=False, disable_signals=True)
     drift = _Drift()
     events = []
-    rospy.Subscriber("mission_status", MissionStatus, lambda m: events.append(_event(m)), queue_size=1000)
+    rospy.Subscriber("mission/status", MissionStatus, lambda m: events.append(_event(m)), queue_size=1000)
     client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
     if not client.wait_for_server(rospy.Duration(300)):
         raise RuntimeError(f"the ROS stack did not start (no find_objects server); see {log_path}")
@@ -179,7 +180,7 @@ def _mission(seed, trial, strategy, queries, budget_s, timeout_s, t_wall, log_pa
 
 
 def _event(m) -> dict:
-    """A mission_status message as ./sos demo's report.json holds the event."""
+    """A mission/status message as ./sos demo's report.json holds the event."""
     try:
         data = json.loads(m.data_json) if m.data_json else {}
     except ValueError:
