@@ -113,6 +113,8 @@ def test_bag_round_trip(tmp_path):
     rec.grid_fn, rec.path_fn = (lambda: g), (lambda: [(0, 0, 0), (1, 0, 0)])
     rec.string("/mission/meta", {"strategy": "full", "seed": 3, "queries": ["shampoo_bottle"]}, 0.0)
     rec.truth([SimpleNamespace(id=1, class_name="shampoo_bottle", x=2.0, y=1.0, yaw=0.0, size=(0.05, 0.05, 0.2))])
+    # every mission starts with a "detect" status: the path is counted from there
+    rec.event(Event("detect", "mission: find shampoo_bottle", 0.0, 0.0), "full", ["shampoo_bottle"], [], 900.0)
     rec.pose((0.0, 0.0, 0.0), 0.5)
     rec.pose((1.0, 0.0, 0.0), 3.0)
     f = Found("shampoo_bottle", 7, 2.05, 1.0, 0.8, "viewpoint", 1.0, 3.0)

@@ -1,10 +1,14 @@
 """``./sos inspect BAG [--out DIR]``: a recorded mission back into its report and pictures.
 
-Reads the topics of ``launch/record.launch`` (and of ``./sos demo``'s mission.bag): the mission's
-status and finds, odometry, the last map, recognitions and, when the bag holds them, the
-simulator's ground truth (``/sim/ground_truth/objects``, for scoring only) and the run's meta
-data. Writes ``report.json``, ``report.md``, ``path.png`` and ``camera.png`` (the last image).
-A bag that was cut short (a cancelled mission) is read as far as it goes.
+Reads the report topics of ``mission/topics.py``, which the live stack publishes,
+``launch/record.launch`` records and ``./sos demo``'s mission.bag holds (older demo bags' names
+too): the mission's status and finds, odometry, the last map, recognitions and, when the bag
+holds them, the simulator's ground truth (``sim_ground_truth/objects``, for scoring only) and the
+run's meta data. The report is rebuilt from those streams; the executive's own
+``mission/report``, when recorded, is kept beside it as ``recorded_report``. Writes
+``report.json``, ``report.md``, ``path.png`` and ``camera.png`` (the last image). A bag cut short
+or still being recorded (``.bag.active``) is read as far as it goes from a reindexed copy, with a
+warning.
 """
 from __future__ import annotations
 
@@ -43,7 +47,9 @@ def _open(path: Path, work: Path, notes: list):
     except Exception as e:  # noqa: BLE001
         raise ValueError(f"cannot read bag {path}: it has no index (the recording was cut short) and "
                          f"reindexing a copy failed ({type(e).__name__}: {e}); try rosbag reindex {path}") from None
-    notes.append(f"{path} has no index (the recording was cut short): read a reindexed copy; "
+    why = "it is still being recorded, or its recorder died" if path.name.endswith(".active") else \
+        "the recording was cut short"
+    notes.append(f"{path} has no index ({why}): read a reindexed copy as far as it goes; "
                  f"rosbag reindex {path} mends the file itself")
     return bag
 
@@ -58,39 +64,77 @@ def read_bag(path: Path) -> dict:
     return d
 
 
+def _stamp(msg, t) -> float:
+    """A message's header stamp (the stack's clock), else the bag's receipt time."""
+    h = getattr(msg, "header", None)
+    return h.stamp.to_sec() if h is not None and not h.stamp.is_zero() else t.to_sec()
+
+
 def _read(bag, d: dict) -> None:
-    """Every message of the mission topics into ``d``."""
+    """Every message of the report topics (``mission/topics.py``, today's names or older ones) into ``d``."""
+    from sos_py.mission.topics import canonical
     for topic, msg, t in bag.read_messages():
         d["topics"][topic] = d["topics"].get(topic, 0) + 1
-        ts = t.to_sec()
-        if topic == "/mission/meta":
-            d["meta"] = json.loads(msg.data)
-        elif topic == "/mission/report":
-            d["report"] = json.loads(msg.data)
-        elif topic == "/sim/ground_truth/objects":
-            d["truth"] = [{"id": o.id, "class_name": o.class_name, "x": o.pose.position.x,
-                           "y": o.pose.position.y, "yaw": _yaw(o.pose.orientation)} for o in msg.objects]
-        elif topic in ("/odom", "odom"):
-            p = msg.pose.pose
-            d["path"].append((p.position.x, p.position.y, _yaw(p.orientation), ts))
-        elif topic == "/mission/found":
-            d["found"].append({"query": msg.query, "object_id": int(msg.object_id),
-                               "x": msg.position.point.x, "y": msg.position.point.y,
-                               "probability": float(msg.confidence), "t": ts})
-        elif topic == "/mission/status":
-            d["events"].append({"phase": msg.phase, "message": msg.message, "t": float(msg.elapsed_s),
-                                "path_length_m": float(msg.distance_m), "strategy": msg.strategy,
-                                "queries": list(msg.queries)})
-        elif topic == "/recognitions":
-            d["recognitions"].append({"object_id": int(msg.object_id), "label": msg.best_class or None,
-                                      "prob": float(msg.confidence), "xy": [msg.position.x, msg.position.y],
-                                      "t": ts})
-        elif topic == "/map":
-            d["grid"] = {"data": list(msg.data), "width": msg.info.width, "height": msg.info.height,
-                         "resolution": decimal_of_f32(msg.info.resolution), "origin_x": msg.info.origin.position.x,
-                         "origin_y": msg.info.origin.position.y}
-        elif topic.endswith("image_raw") and msg.encoding == "rgb8":
+        name = canonical(topic)
+        reader = _READERS.get(name)
+        if reader is not None:
+            reader(d, msg, _stamp(msg, t))
+        elif name.endswith("/rgb/image_raw") and msg.encoding == "rgb8":
             d["image"] = (msg.height, msg.width, bytes(msg.data))
+
+
+def _truth(d, msg, ts):
+    d["truth"] = [{"id": o.id, "class_name": o.class_name, "x": o.pose.position.x,
+                   "y": o.pose.position.y, "yaw": _yaw(o.pose.orientation)} for o in msg.objects]
+
+
+def _odom(d, msg, ts):
+    p = msg.pose.pose
+    d["path"].append((p.position.x, p.position.y, _yaw(p.orientation), ts))
+
+
+def _found(d, msg, ts):
+    d["found"].append({"query": msg.query, "object_id": int(msg.object_id), "x": msg.position.point.x,
+                       "y": msg.position.point.y, "probability": float(msg.confidence), "stamp": ts})
+
+
+def _status(d, msg, ts):
+    d["events"].append({"phase": msg.phase, "message": msg.message, "t": float(msg.elapsed_s),
+                        "path_length_m": float(msg.distance_m), "strategy": msg.strategy,
+                        "queries": list(msg.queries), "stamp": ts})
+
+
+def _recognition(d, msg, ts):
+    d["recognitions"].append({"object_id": int(msg.object_id), "label": msg.best_class or None,
+                              "prob": float(msg.confidence), "xy": [msg.position.x, msg.position.y],
+                              "stamp": ts})
+
+
+def _map(d, msg, ts):
+    d["grid"] = {"data": list(msg.data), "width": msg.info.width, "height": msg.info.height,
+                 "resolution": decimal_of_f32(msg.info.resolution), "origin_x": msg.info.origin.position.x,
+                 "origin_y": msg.info.origin.position.y}
+
+
+_READERS = {"/mission/meta": lambda d, m, ts: d.__setitem__("meta", json.loads(m.data)),
+            "/mission/report": lambda d, m, ts: d.__setitem__("report", json.loads(m.data)),
+            "/sim_ground_truth/objects": _truth, "/odom": _odom, "/mission/found": _found,
+            "/mission/status": _status, "/recognitions": _recognition, "/map": _map}
+
+
+def mission_path(path: list, events: list) -> list:
+    """The poses of the mission, as the executive counts its path: from where the robot was at
+    its first status to its last status (by stamp); the whole recording when it holds no status."""
+    if not events:
+        return path
+    t0, t1 = events[0]["stamp"] + 1e-6, events[-1]["stamp"] + 1e-6
+    start = [p for p in path if p[3] <= t0][-1:]
+    return start + [p for p in path if t0 < p[3] <= t1]
+
+
+def _at(events: list, stamp: float) -> dict | None:
+    """The last status at or before ``stamp``."""
+    return next((e for e in reversed(events) if e["stamp"] <= stamp + 1e-6), None)
 
 
 def rebuild(d: dict) -> dict:
@@ -99,7 +143,7 @@ def rebuild(d: dict) -> dict:
     ev = d["events"]
     queries = meta.get("queries") or (ev[0]["queries"] if ev else [])
     strategy = meta.get("strategy") or (ev[0]["strategy"] if ev else "")
-    path = d["path"]
+    path = mission_path(d["path"], ev)
     length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(path, path[1:]))
     found_q = set()
     found = []
@@ -107,10 +151,12 @@ def rebuild(d: dict) -> dict:
         if f["query"] in found_q:
             continue
         found_q.add(f["query"])
-        found.append({**f, "how": "", "distance_m": next((e["path_length_m"] for e in ev if e["t"] >= f["t"]), length)})
+        e = _at(ev, f["stamp"])
+        found.append({**f, "how": "", "t": e["t"] if e else 0.0,
+                      "distance_m": e["path_length_m"] if e else length})
     visits = []
     for r in d["recognitions"]:
-        pose = next((p[:3] for p in reversed(path) if p[3] <= r["t"] + 1e-6), path[0][:3] if path else (0, 0, 0))
+        pose = next((p[:3] for p in reversed(path) if p[3] <= r["stamp"] + 1e-6), path[0][:3] if path else (0, 0, 0))
         ok = any(f["query"] == r["label"] and math.hypot(f["x"] - r["xy"][0], f["y"] - r["xy"][1]) < 0.3
                  for f in found)
         visits.append({**r, "pose": list(pose), "found": ok})
@@ -123,7 +169,7 @@ def rebuild(d: dict) -> dict:
             "path_length_m": round(length, 3), "sim_s": round(last["t"], 2), "wall_s": 0.0,
             "recognitions": len(visits), "visits": visits, "events": ev,
             "path": [list(p[:3]) for p in path], "truth": d["truth"], "topics": d["topics"],
-            "source": "bag"}
+            "recorded_report": d["report"], "source": "bag"}
 
 
 def main(argv: list[str]) -> int:
@@ -141,9 +187,9 @@ def main(argv: list[str]) -> int:
         print(f"sos inspect: {e}", file=sys.stderr)
         return 2
     for note in d["notes"]:
-        print(f"sos inspect: note: {note}", file=sys.stderr)
+        print(f"sos inspect: warning: {note}", file=sys.stderr)
     if not d["events"] and not d["path"]:
-        print(f"sos inspect: {bag} holds no mission topics (/mission/status, /odom); topics: "
+        print(f"sos inspect: {bag} holds no mission topics (/mission/status, /odom: launch/record.launch records them); topics: "
               f"{', '.join(sorted(d['topics'])) or 'none'}", file=sys.stderr)
         return 2
     rep = rebuild(d)
