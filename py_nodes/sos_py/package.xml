@@ -36,8 +36,13 @@
   <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <!-- from PyPI (rosdep pip keys; catkin_ws_config/rosdep.yaml defines those rosdistro lacks) -->
+  <exec_depend>python3-pybullet-pip</exec_depend>
+  <exec_depend>python3-pymaxflow-pip</exec_depend>
+  <exec_depend>python3-pomdp-py-pip</exec_depend>
   <exec_depend>graphviz</exec_depend>
   <exec_depend>cv_bridge</exec_depend>
+  <exec_depend>message_filters</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>

@@ -25,4 +25,5 @@
   <test_depend>tf2_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>roslaunch</test_depend>
+  <test_depend>rosnode</test_depend>
 </package>
