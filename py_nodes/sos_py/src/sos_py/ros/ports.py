@@ -45,11 +45,13 @@ INPUTS = ("detections", "beliefs", "map", "odom")
 class RosPorts:
     def __init__(self, map_frame: str, base_frame: str, known: list[str], nav_timeout_s: float,
                  recognize_timeout_s: float, lockstep: bool = False, lockstep_timeout_s: float = 30.0,
-                 view_every_m: float = 0.3, view_every_rad: float = 0.35):
+                 view_every_m: float = 0.3, view_every_rad: float = 0.35, settle_s: float = 0.3,
+                 settle_timeout_s: float = 5.0):
         self.map_frame, self.base_frame = map_frame, base_frame
         self.known = list(known)
         self.nav_timeout, self.rec_timeout = nav_timeout_s, recognize_timeout_s
         self.lockstep, self.lockstep_timeout = lockstep, lockstep_timeout_s
+        self.settle_s, self.settle_timeout = settle_s, settle_timeout_s
         self.view_gate = (view_every_m, view_every_rad)
         self.inputs = Inputs(INPUTS)
         self.lock = threading.Lock()
@@ -224,7 +226,28 @@ class RosPorts:
             self.sync()
             if self._pending:             # one more frame, so the pair is not lost
                 self.still_step()
+        elif out.ok and self.settle_s > 0:
+            self.settle()
         return out
+
+    def settle(self) -> bool:
+        """Real time: what the mission decides at a reached goal comes from frames taken there, as
+        in lockstep (deciding at once used detections of frames taken on the way, and a pair started
+        at arrival was never seen). Waits, bounded in wall time, until detections and beliefs are
+        stamped ``settle_s`` after arrival (a frame pair's gap: its second frame is answered)."""
+        t = rospy.get_time() + self.settle_s
+        end = time.monotonic() + self.settle_timeout
+        while not rospy.is_shutdown():
+            det, bel = self.inputs.stamps["detections"], self.inputs.stamps["beliefs"]
+            if min(det, bel) >= t - 1e-9:
+                return True
+            if time.monotonic() > end:
+                rospy.logwarn("executive: no detections and beliefs of %.2f s (a goal reached %.2f s before) "
+                              "within %.1f s wall (newest: detections %.2f s, beliefs %.2f s): deciding on "
+                              "what there is", t, self.settle_s, self.settle_timeout, det, bel)
+                return False
+            time.sleep(0.02)
+        return False
 
     def _wait_result(self, stop) -> NavOutcome:
         end = rospy.get_time() + self.nav_timeout
