@@ -46,6 +46,7 @@
     <rosparam command="load" file="$(find sos_py)/config/far.yaml"/>
     <param name="queries" value="$(arg queries)"/>
     <remap from="image" to="$(arg camera)/rgb/image_raw"/>
+    <!-- its D rectifies the image as floor_segmenter rectifies its frames: the blobs' pixels -->
     <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
   </node>
 

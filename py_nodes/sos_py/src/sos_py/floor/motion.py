@@ -212,3 +212,4 @@ def fit_planar_motion(tracks: Tracks, sel: np.ndarray, K: np.ndarray, T_base_opt
                       max_nfev=60)
     res = np.linalg.norm(r.fun.reshape(-1, 2), axis=1)
     return r.x, res
+

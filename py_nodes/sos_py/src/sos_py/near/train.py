@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sos_py.common.config import workspace_root
+from sos_py.sim.camera_model import KinectRealism, add_camera_argument, camera_choice
 
 from .tools import ToolError, run_tool
 
@@ -26,13 +27,19 @@ def out_dir() -> Path:
 
 
 def render_training_set(root: Path, classes: list[str] | None, n_per_class: int, seed: int,
-                        prefix: str = "view", jobs: int = 1) -> Path:
+                        prefix: str = "view", jobs: int = 1, realistic: bool | None = None) -> Path:
+    """Rendered views in ``root``; ``realistic``: the simulated Kinect (None: kinect.yaml's)."""
     from .views import library_classes, render_parallel, sample_views
     classes = classes or library_classes()
     views = sample_views(classes, n_per_class, np.random.default_rng(seed), prefix=prefix)
     print(f"rendering {len(views)} views of {len(classes)} objects into {root}")
-    render_parallel(root, views, jobs)
+    render_parallel(root, views, jobs, realistic=realistic)
     return root
+
+
+def camera_tag(realistic: bool) -> str:
+    """The camera in the name of rendered-data folders, so the two cameras' views never mix."""
+    return "realistic" if realistic else "ideal"
 
 
 def train(data: Path, model: Path, keypoints: str = "subsample1cm", descriptor: str = "pfhrgb",
@@ -57,6 +64,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=1,
                     help="render the views in this many local processes, one class per task (default 1)")
+    add_camera_argument(ap)
     args = ap.parse_args(argv)
     if args.views < 2 or args.words < 2 or args.jobs < 1:
         print("sos train near: --views and --words must be at least 2, --jobs at least 1", file=sys.stderr)
@@ -65,8 +73,10 @@ def main(argv: list[str]) -> int:
         data = args.data
         if data is None:
             classes = args.classes.split(",") if args.classes else None
-            data = render_training_set(out_dir() / "data" / f"train_{args.views}_s{args.seed}",
-                                       classes, args.views, args.seed, jobs=args.jobs)
+            realistic = KinectRealism.from_yaml(camera_choice(args.camera)).enabled
+            data = render_training_set(out_dir() / "data" / f"train_{args.views}_s{args.seed}_"
+                                       f"{camera_tag(realistic)}", classes, args.views, args.seed,
+                                       jobs=args.jobs, realistic=realistic)
         elif not data.is_dir():
             print(f"sos train near: {data} is not a directory", file=sys.stderr)
             return 1

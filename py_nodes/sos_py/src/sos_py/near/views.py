@@ -60,8 +60,9 @@ def crop_frame(frame, margin: float = 0.6, min_px: int = 24):
     return xyz, rgb
 
 
-def render_views(out_dir: Path, views: list[View], log=print) -> int:
-    """Render each view to ``out_dir/<class>/<name>.pcd``; returns how many were written."""
+def render_views(out_dir: Path, views: list[View], log=print, realistic: bool | None = None) -> int:
+    """Render each view to ``out_dir/<class>/<name>.pcd``; returns how many were written.
+    ``realistic``: the simulated Kinect (None: kinect.yaml's realism)."""
     from sos_py.common.executor import progress
 
     _, render = _sim()
@@ -71,7 +72,7 @@ def render_views(out_dir: Path, views: list[View], log=print) -> int:
         if path.exists():
             written += 1
             continue
-        frame = render(v.class_name, v.distance, v.azimuth_deg)
+        frame = render(v.class_name, v.distance, v.azimuth_deg, realistic=realistic)
         crop = crop_frame(frame)
         if crop is None:
             continue
@@ -80,12 +81,12 @@ def render_views(out_dir: Path, views: list[View], log=print) -> int:
     return written
 
 
-def render_task(out_dir: str, views: list[dict]) -> dict:
+def render_task(out_dir: str, views: list[dict], realistic: bool | None = None) -> dict:
     """Render some views (a task of common.executor: its own process and simulator)."""
-    return {"written": render_views(Path(out_dir), [View(**v) for v in views])}
+    return {"written": render_views(Path(out_dir), [View(**v) for v in views], realistic=realistic)}
 
 
-def render_parallel(out_dir: Path, views: list[View], jobs: int = 1) -> int:
+def render_parallel(out_dir: Path, views: list[View], jobs: int = 1, realistic: bool | None = None) -> int:
     """``render_views`` with one task per class (its own process) on ``jobs`` local workers: a
     class's views, the Kinect noise included, do not depend on the classes before it or on
     ``jobs`` (the views are drawn here, before they are shared out)."""
@@ -95,7 +96,8 @@ def render_parallel(out_dir: Path, views: list[View], jobs: int = 1) -> int:
     by_class: dict[str, list] = {}
     for v in views:
         by_class.setdefault(v.class_name, []).append(asdict(v))
-    tasks = [Task(c, "sos_py.near.views:render_task", {"out_dir": str(out_dir), "views": vs})
+    tasks = [Task(c, "sos_py.near.views:render_task", {"out_dir": str(out_dir), "views": vs,
+                                                        "realistic": realistic})
              for c, vs in by_class.items()]
     res = run_tasks(tasks, jobs, desc="rendering views", unit="class", describe=lambda t, r: (
         f"  {t.key}: ERROR {r['error']}" if "error" in r else None))
@@ -121,7 +123,7 @@ def sample_views(classes: list[str], n_per_class: int, rng: np.random.Generator,
 
 def render_sequences(out_dir: Path, class_name: str, starts: list[tuple[float, float]],
                      shift_deg: float, n_frames: int, rng: np.random.Generator,
-                     step_m: float = 0.05, odom_sigma=(0.01, 0.5)) -> int:
+                     step_m: float = 0.05, odom_sigma=(0.01, 0.5), realistic: bool | None = None) -> int:
     """Approach sequences: from each (distance, azimuth) start the robot moves ``step_m``
     closer and ``shift_deg`` around the object per frame (001 III-E, Fig. 7). The stored pose
     carries odometry drift (sigma m, deg per frame) that ICP has to correct."""
@@ -141,7 +143,7 @@ def render_sequences(out_dir: Path, class_name: str, starts: list[tuple[float, f
             if path.exists():
                 written += 1
                 continue
-            frame = render(class_name, d, az)
+            frame = render(class_name, d, az, realistic=realistic)
             crop = crop_frame(frame)
             if crop is None:
                 continue
