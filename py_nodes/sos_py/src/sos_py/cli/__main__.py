@@ -41,7 +41,7 @@ def usage() -> str:
     lines = ["usage: ./sos COMMAND [ARGS]", "",
              "  setup                     install Debian/PyPI dependencies and build (idempotent)",
              "  test                      run every test (pytest, gtest, rostest, lint)",
-             "  check-install             catkin_make install, then a short mission from the install space alone",
+             "  check-install-space       catkin_make install, then a short mission from the install space alone",
              "  help                      this list"]
     for (verb, name), (_, text) in COMMANDS.items():
         cmd = f"{verb} {name}" if name else verb
