@@ -18,5 +18,10 @@ if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch USE_TEST_DEPENDENCIES)
 endif()
 
-install(DIRECTORY launch rviz config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# config/ is a link to the workspace's catkin_ws_config/ (robot.yaml, kinect.yaml): install the
+# files it points to, not the link, which would dangle in the install space.
+get_filename_component(SOS_BRINGUP_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/config REALPATH)
+install(DIRECTORY ${SOS_BRINGUP_CONFIG}/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config
+  FILES_MATCHING PATTERN "*.yaml")
 install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
