@@ -51,8 +51,20 @@ def test_write_pcd_header_and_points(tmp_path):
 def test_missing_tool_is_one_sentence(monkeypatch, tmp_path):
     monkeypatch.setenv("SOS_CPP_BIN", str(tmp_path))
     monkeypatch.setenv("SOS_ROOT", str(tmp_path))
+    monkeypatch.setenv("CMAKE_PREFIX_PATH", str(tmp_path))
     with pytest.raises(tools.ToolError, match="not built"):
         tools.tool_path("sos_clusters")
+
+
+def test_tool_found_in_a_sourced_install_space(monkeypatch, tmp_path):
+    exe = tmp_path / "install" / "lib" / "sos_cpp" / "sos_clusters"
+    exe.parent.mkdir(parents=True)
+    exe.write_text("#!/bin/sh\n")
+    exe.chmod(0o755)
+    monkeypatch.delenv("SOS_CPP_BIN", raising=False)
+    monkeypatch.setenv("SOS_ROOT", str(tmp_path / "no_source_tree"))
+    monkeypatch.setenv("CMAKE_PREFIX_PATH", f"{tmp_path / 'other'}:{tmp_path / 'install'}")
+    assert tools.tool_path("sos_clusters") == exe
 
 
 def test_clusters_cli_rejects_a_missing_file(capsys):

@@ -84,14 +84,25 @@ def check_name(name: str, where: str = "name") -> str:
     return name
 
 
+def data_path(rel) -> Path:
+    from sos_py.common.config import data_path
+    return data_path(rel)
+
+
 def workspace() -> Path:
     from sos_py.common.config import workspace_root
     return workspace_root()
 
 
 def default_enrolled_root() -> Path:
+    """$SOS_CATALOGUE, else the workspace's out/objects, else (an install space) $ROS_HOME/sos/objects."""
     env = os.environ.get("SOS_CATALOGUE")
-    return Path(env) if env else workspace() / "out" / "objects"
+    if env:
+        return Path(env)
+    try:
+        return workspace() / "out" / "objects"
+    except RuntimeError:
+        return Path(os.environ.get("ROS_HOME", Path.home() / ".ros")) / "sos" / "objects"
 
 
 def _write_json(path: Path, data: dict) -> None:
@@ -105,7 +116,7 @@ class Catalogue:
     """Built-in plus enrolled objects. ``Catalogue()`` reads the default files."""
 
     def __init__(self, builtin_file: Path | None = None, enrolled_root: Path | None = None):
-        self.builtin_file = Path(builtin_file) if builtin_file else workspace() / BUILTIN_FILE
+        self.builtin_file = Path(builtin_file) if builtin_file else data_path(BUILTIN_FILE)
         self.root = Path(enrolled_root) if enrolled_root else default_enrolled_root()
         self.objects: dict[str, CatalogueObject] = {}
         for o in self._read_builtin():

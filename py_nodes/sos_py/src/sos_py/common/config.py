@@ -8,15 +8,66 @@ import yaml
 
 
 def workspace_root() -> Path:
-    """The catkin workspace root (the repository): $SOS_ROOT, else found from this file."""
+    """The catkin workspace root (the repository): $SOS_ROOT, else found from this file when it
+    runs from the source tree. An install space has no workspace: find package files with
+    ``package_dir``/``data_path`` instead."""
     env = os.environ.get("SOS_ROOT")
     if env:
         return Path(env)
     here = Path(__file__).resolve()
-    for parent in here.parents:
-        if (parent / "catkin_ws_config").is_dir() and (parent / "sos").exists():
-            return parent
-    raise RuntimeError("cannot find the sos workspace root; set SOS_ROOT")
+    root = here.parents[5]              # ROOT/py_nodes/sos_py/src/sos_py/common/config.py
+    if root.joinpath(*_SOURCE_LAYOUT["sos_py"], "src", "sos_py") == here.parents[1] and \
+            (root / "catkin_ws_config").is_dir():
+        return root
+    raise RuntimeError("cannot find the sos workspace root (this sos_py is not in a source tree); "
+                       "set SOS_ROOT")
+
+
+# Where each package lives in the source tree; from a sourced workspace (devel or install
+# space) the package path is what `rospack find` gives.
+_SOURCE_LAYOUT = {"sos_py": ("py_nodes", "sos_py"), "sos_cpp": ("cpp_nodes", "sos_cpp"),
+                  "sos_bringup": ("src", "sos_bringup")}
+_ALIASES = {("src", "sos_py"): "sos_py", ("src", "sos_cpp"): "sos_cpp"}
+_rospack: dict = {}
+
+
+def package_dir(pkg: str) -> Path:
+    """The folder of package ``pkg`` (its config/, models/, launch/): ``rospack find`` on the
+    sourced workspace's ROS_PACKAGE_PATH (source tree or install space's share/), else the
+    source layout under the workspace root (pytest without a sourced workspace)."""
+    try:
+        import rospkg
+    except ImportError:
+        rospkg = None
+    if rospkg is not None and os.environ.get("ROS_PACKAGE_PATH"):
+        key = os.environ["ROS_PACKAGE_PATH"]
+        if key not in _rospack:         # one crawl of the package path per value of it
+            _rospack.clear()
+            _rospack[key] = rospkg.RosPack()
+        try:
+            return Path(_rospack[key].get_path(pkg))
+        except rospkg.ResourceNotFound:
+            pass
+    if pkg not in _SOURCE_LAYOUT:
+        raise ConfigError(f"package {pkg} not found (source the workspace: devel/ or install/setup.bash)")
+    return workspace_root().joinpath(*_SOURCE_LAYOUT[pkg])
+
+
+def data_path(rel) -> Path:
+    """A file as the config files name it, relative to the workspace
+    (``py_nodes/sos_py/models/far_library.npz``, ``catkin_ws_config/robot.yaml``), found in
+    its package, so the same name works from the source tree and from an install space.
+    Absolute paths are returned as they are; other relative ones are under the workspace."""
+    p = Path(rel).expanduser()
+    if p.is_absolute():
+        return p
+    parts = p.parts
+    if parts[:1] == ("catkin_ws_config",):      # installed as sos_bringup's config/
+        return package_dir("sos_bringup").joinpath("config", *parts[1:])
+    for prefix, pkg in [(v, k) for k, v in _SOURCE_LAYOUT.items()] + list(_ALIASES.items()):
+        if parts[:len(prefix)] == prefix:
+            return package_dir(pkg).joinpath(*parts[len(prefix):])
+    return workspace_root() / p
 
 
 class ConfigError(ValueError):
@@ -38,8 +89,9 @@ def read_yaml(path, what: str = "parameter file") -> dict:
 
 
 def load_yaml(name: str) -> dict:
-    """Load ``catkin_ws_config/<name>`` (e.g. ``robot.yaml``) as a dict."""
-    return read_yaml(workspace_root() / "catkin_ws_config" / name)
+    """Load ``catkin_ws_config/<name>`` (e.g. ``robot.yaml``) as a dict (installed as
+    sos_bringup's config/)."""
+    return read_yaml(data_path(Path("catkin_ws_config") / name))
 
 
 # ----------------------------------------------------------------------------- --params FILE
@@ -59,8 +111,8 @@ SECTIONS: dict[str, tuple[str, str | None]] = {
 
 
 def package_config(name: str) -> Path:
-    """``py_nodes/sos_py/config/<name>``."""
-    return workspace_root() / "py_nodes" / "sos_py" / "config" / name
+    """``config/<name>`` of the sos_py package (source tree or install space)."""
+    return package_dir("sos_py") / "config" / name
 
 
 def package_defaults(section: str) -> dict:

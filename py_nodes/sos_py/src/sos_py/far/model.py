@@ -166,14 +166,15 @@ _ARRAYS = ("feat_mean", "feat_scale", "pca_components", "comp_object", "comp_log
 
 
 def resolve(path) -> Path:
-    """A relative model path is taken from the current directory, else from the workspace root
-    (nodes run in ~/.ros, the YAML names files like py_nodes/sos_py/models/far_library.npz)."""
+    """A relative model path is taken from the current directory, else as the YAML names it
+    (py_nodes/sos_py/models/far_library.npz: in the sos_py package, source or install space;
+    nodes run in ~/.ros)."""
     path = Path(path).expanduser()
     if path.is_absolute() or path.exists():
         return path
     try:
-        from sos_py.common.config import workspace_root
-        cand = workspace_root() / path
+        from sos_py.common.config import data_path
+        cand = data_path(path)
     except RuntimeError:
         return path
     return cand if cand.exists() else path

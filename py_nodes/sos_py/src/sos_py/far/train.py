@@ -56,8 +56,8 @@ class TrainConfig:
         vals = {}
         try:
             import yaml
-            from sos_py.common.config import workspace_root
-            path = workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml"
+            from sos_py.common.config import package_config
+            path = package_config("far.yaml")
             with open(path) as f:
                 vals = (yaml.safe_load(f) or {}).get("train", {}) or {}
         except (OSError, RuntimeError):

@@ -4,9 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from sos_py.common.config import read_yaml
+from sos_py.common.config import package_config, read_yaml
 
-CONFIG = Path(__file__).resolve().parents[3] / "config" / "floor.yaml"
 
 
 @dataclass
@@ -134,5 +133,5 @@ class FloorParams:
 
     @classmethod
     def load(cls, path: str | Path | None = None) -> "FloorParams":
-        data = read_yaml(Path(path) if path else CONFIG, "floor parameters")
+        data = read_yaml(Path(path) if path else package_config("floor.yaml"), "floor parameters")
         return cls.from_dict(data.get("floor", data))

@@ -16,8 +16,8 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from sos_py.common.config import (ConfigError, add_params_argument, check_package, load_params, section,
-                                  workspace_root)
+from sos_py.common.config import (ConfigError, add_params_argument, check_package, data_path, load_params,
+                                  section, workspace_root)
 
 from .model import STRATEGIES, MissionInputError, MissionParams, np_free
 
@@ -65,14 +65,14 @@ def far_override(overrides: dict | None) -> str | None:
     m = ((overrides or {}).get("far") or {}).get("model")
     if not m:
         return None
-    return str(m if Path(m).is_absolute() else workspace_root() / m)
+    return str(data_path(m))
 
 
 def vop_dir_override(overrides: dict | None) -> Path | None:
     d = ((overrides or {}).get("vop") or {}).get("dir")
     if not d:
         return None
-    return Path(d) if Path(d).is_absolute() else workspace_root() / d
+    return data_path(d)
 
 
 def pipeline_params(overrides: dict | None = None) -> dict:

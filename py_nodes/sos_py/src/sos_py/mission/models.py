@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sos_py.common.config import workspace_root
+from sos_py.common.config import data_path, package_config, workspace_root
 
 
 class ModelMissing(RuntimeError):
@@ -33,11 +33,14 @@ def far_model_path(explicit: str | None = None) -> Path:
         return enrolled
     cands = []
     try:
-        cfg = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml"))
-        cands.append(workspace_root() / cfg["model"])
+        cfg = yaml.safe_load(open(package_config("far.yaml")))
+        cands.append(data_path(cfg["model"]))
     except (OSError, KeyError, TypeError):
         pass
-    cands.append(workspace_root().joinpath(*FAR_FALLBACK))
+    try:                        # an install space has no out/
+        cands.append(workspace_root().joinpath(*FAR_FALLBACK))
+    except RuntimeError:
+        pass
     for c in cands:
         if c.is_file():
             return c
@@ -122,7 +125,7 @@ def fallbacks(queries, far_explicit: str | None = None, vop_directory: Path | No
             p = far_model_path()
         except ModelMissing:
             return out
-        if p == workspace_root().joinpath(*FAR_FALLBACK):
+        if p.parts[-len(FAR_FALLBACK):] == FAR_FALLBACK:
             out.append(f"the far model of config/far.yaml is missing: using {p}")
     return out
 

@@ -42,8 +42,8 @@ def default_model() -> Path:
     enrolled = catalogue().near_model()
     if enrolled is not None:
         return enrolled
-    from sos_py.common.config import workspace_root
-    return workspace_root() / "cpp_nodes" / "sos_cpp" / "models" / "near_library"
+    from sos_py.common.config import package_dir
+    return package_dir("sos_cpp") / "models" / "near_library"
 
 
 def pose_text(T) -> str:

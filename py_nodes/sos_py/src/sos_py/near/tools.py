@@ -14,13 +14,16 @@ class ToolError(RuntimeError):
 
 
 def tool_path(name: str) -> Path:
-    """``$SOS_CPP_BIN/name`` if set, else ``<workspace>/devel/lib/sos_cpp/name``."""
+    """``$SOS_CPP_BIN/name`` if set, else ``<workspace>/devel/lib/sos_cpp/name``, else
+    ``lib/sos_cpp/name`` of a sourced workspace (CMAKE_PREFIX_PATH: devel or install space)."""
     env = os.environ.get("SOS_CPP_BIN")
     candidates = [Path(env) / name] if env else []
     try:
         candidates.append(workspace_root() / "devel" / "lib" / "sos_cpp" / name)
     except RuntimeError:
         pass
+    candidates += [Path(p) / "lib" / "sos_cpp" / name
+                   for p in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep) if p]
     for c in candidates:
         if c.is_file() and os.access(c, os.X_OK):
             return c

@@ -121,10 +121,10 @@ class PlannerConfig:
 
 def load_config(path: str | None = None) -> PlannerConfig:
     """``py_nodes/sos_py/config/plan.yaml`` (or ``path``) as a PlannerConfig."""
-    from sos_py.common.config import ConfigError, read_yaml, workspace_root
+    from sos_py.common.config import ConfigError, package_config, read_yaml
 
     if path is None:
-        path = str(workspace_root() / "py_nodes" / "sos_py" / "config" / "plan.yaml")
+        path = str(package_config("plan.yaml"))
     try:
         data = read_yaml(path, "planner parameters")
     except ConfigError as e:

@@ -68,7 +68,7 @@ def record_capture(name: str, path, duration_s: float = 60.0, fps: float = 2.0, 
     from rosgraph_msgs.msg import Clock
     from tf2_msgs.msg import TFMessage
 
-    from sos_py.common.config import workspace_root
+    from sos_py.common.config import data_path
     from sos_py.common.executor import progress
     from sos_py.sim import ros_convert as rc
     from sos_py.sim.arena import empty_arena
@@ -92,7 +92,7 @@ def record_capture(name: str, path, duration_s: float = 60.0, fps: float = 2.0, 
     F = rc.FRAMES
     counts = dict.fromkeys(TOPICS, 0)
     try:
-        urdf = (workspace_root() / URDF).read_text()
+        urdf = data_path(URDF).read_text()
         cx = world.base.camera_x
         poses = [(x - cx * math.cos(yaw), y - cx * math.sin(yaw), yaw, ph)
                  for x, y, yaw, ph in capture_poses(n, arc_deg)]

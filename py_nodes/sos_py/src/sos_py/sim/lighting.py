@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from sos_py.common.camera import PinholeCamera
-from sos_py.common.config import ConfigError, read_yaml, workspace_root
+from sos_py.common.config import ConfigError, package_config, read_yaml
 
 LAMP_COLOUR = np.array([1.0, 0.95, 0.85], np.float32)   # warm white, RGB
 
@@ -43,7 +43,7 @@ class RoomLighting:
 
     @classmethod
     def from_yaml(cls) -> "RoomLighting":
-        d = dict(read_yaml(workspace_root() / "py_nodes" / "sos_py" / "config" / "sim.yaml").get("room") or {})
+        d = dict(read_yaml(package_config("sim.yaml")).get("room") or {})
         if "gloss" in d:
             d["gloss"] = {k: tuple(float(x) for x in v) for k, v in d["gloss"].items()}
         try:

@@ -72,7 +72,7 @@ def record(path, seed: int = 1, frames: int = 9, frame_dt: float = 0.5, rate: fl
     from rosgraph_msgs.msg import Clock
     from tf2_msgs.msg import TFMessage
 
-    from sos_py.common.config import workspace_root
+    from sos_py.common.config import data_path
     from sos_py.sim import ros_convert as rc
     from sos_py.sim.arena import generate_arena
     from sos_py.sim.camera_model import KinectRealism, camera_choice
@@ -97,7 +97,7 @@ def record(path, seed: int = 1, frames: int = 9, frame_dt: float = 0.5, rate: fl
     try:
         if start is not None:
             world.set_robot_pose(*start)
-        urdf = (workspace_root() / URDF).read_text()
+        urdf = data_path(URDF).read_text()
         T = link_transform(urdf, F["base"], F["camera"])
         if np.abs(T - world.T_base_optical).max() > 2e-3:
             raise ValueError(f"{URDF} disagrees with robot.yaml's camera mount: the images would "

@@ -5,14 +5,14 @@ from pathlib import Path
 
 import yaml
 
-from ..common.config import load_yaml, workspace_root
+from ..common.config import data_path, load_yaml, package_config
 from .viewpoints import ViewpointParams
 from .vop import VopError
 
 
 def vop_yaml(path: str | Path | None = None) -> dict:
     """The ``vop`` mapping of ``py_nodes/sos_py/config/vop.yaml`` (or ``path``)."""
-    p = Path(path) if path else workspace_root() / "py_nodes" / "sos_py" / "config" / "vop.yaml"
+    p = Path(path) if path else package_config("vop.yaml")
     try:
         data = yaml.safe_load(p.read_text()) or {}
     except OSError as e:
@@ -36,5 +36,4 @@ def viewpoint_params(overrides: dict | None = None, path=None) -> ViewpointParam
 
 
 def vop_dir(path=None) -> Path:
-    p = Path(vop_yaml(path).get("dir", "py_nodes/sos_py/models/vop"))
-    return p if p.is_absolute() else workspace_root() / p
+    return data_path(vop_yaml(path).get("dir", "py_nodes/sos_py/models/vop"))
