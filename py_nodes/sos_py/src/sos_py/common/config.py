@@ -32,9 +32,13 @@ _rospack: dict = {}
 
 
 def package_dir(pkg: str) -> Path:
-    """The folder of package ``pkg`` (its config/, models/, launch/): ``rospack find`` on the
-    sourced workspace's ROS_PACKAGE_PATH (source tree or install space's share/), else the
-    source layout under the workspace root (pytest without a sourced workspace)."""
+    """The folder of package ``pkg`` (its config/, models/, launch/): in the source tree $SOS_ROOT
+    names (./sos sets it; tests point it at a copy), else ``rospack find`` on the sourced
+    workspace's ROS_PACKAGE_PATH (source tree or install space's share/), else the source
+    layout under this file's source tree (pytest without a sourced workspace)."""
+    env = os.environ.get("SOS_ROOT")
+    if env and pkg in _SOURCE_LAYOUT and Path(env).joinpath(*_SOURCE_LAYOUT[pkg]).is_dir():
+        return Path(env).joinpath(*_SOURCE_LAYOUT[pkg])
     try:
         import rospkg
     except ImportError:
