@@ -21,7 +21,6 @@ endif()
 install(DIRECTORY launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # config/ is a link to the workspace's catkin_ws_config/ (robot.yaml, kinect.yaml): install the
 # files it points to, not the link, which would dangle in the install space.
-get_filename_component(SOS_BRINGUP_CONFIG ${CMAKE_CURRENT_SOURCE_DIR}/config REALPATH)
-install(DIRECTORY ${SOS_BRINGUP_CONFIG}/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config
-  FILES_MATCHING PATTERN "*.yaml")
+file(GLOB SOS_BRINGUP_CONFIG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} config/*.yaml)
+install(FILES ${SOS_BRINGUP_CONFIG_FILES} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
 install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
