@@ -18,5 +18,9 @@ if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch USE_TEST_DEPENDENCIES)
 endif()
 
-install(DIRECTORY launch rviz config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# config/ is a link to the workspace's catkin_ws_config/ (robot.yaml, kinect.yaml): install the
+# files it points to, not the link, which would dangle in the install space.
+file(GLOB SOS_BRINGUP_CONFIG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} config/*.yaml)
+install(FILES ${SOS_BRINGUP_CONFIG_FILES} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
 install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)

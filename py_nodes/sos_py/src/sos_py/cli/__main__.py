@@ -42,6 +42,7 @@ def usage() -> str:
              "  setup                     install Debian/PyPI dependencies and build (idempotent)",
              "  test                      run every test (pytest, gtest, rostest, lint)",
              "  check-install             build a copy of the tracked files in a fresh WS/src/ and test it",
+             "  check-install-space       catkin_make install, then a short mission from the install space alone",
              "  help                      this list"]
     for (verb, name), (_, text) in COMMANDS.items():
         cmd = f"{verb} {name}" if name else verb
