@@ -246,11 +246,33 @@ def builtin_from_simulator() -> dict:
             "objects": objs}
 
 
+def print_path(kind: str, root: str = "") -> int:
+    """``--path far|near``: the model the stack runs (``mission.models.resolve_far/near``), printed
+    without a newline for roslaunch's ``<param command=...>``; 1 and the reason on stderr when the
+    catalogue's model is missing or broken (roslaunch then stops, naming the command)."""
+    import sys
+    from sos_py.mission.models import ModelMissing, resolve_far, resolve_near
+    try:
+        cat = Catalogue(enrolled_root=Path(root)) if root else default()
+        got = (resolve_far if kind == "far" else resolve_near)(None, cat)
+    except (ModelMissing, CatalogueError) as e:
+        print(f"sos catalogue: {e}", file=sys.stderr)
+        return 1
+    print(got.path, end="")
+    print(f"sos catalogue: {kind} model {got.path} ({got.source})", file=sys.stderr)
+    return 0
+
+
 def main(argv: list[str]) -> int:
     import argparse
     ap = argparse.ArgumentParser(prog="python -m sos_py.catalogue", description="list the object catalogue")
     ap.add_argument("--write-builtin", action="store_true", help=f"rewrite {BUILTIN_FILE} from the simulator")
+    ap.add_argument("--path", choices=("far", "near"), help="print the far model file / near model "
+                    "folder the stack runs: the catalogue's when objects were enrolled, else the built-in one")
+    ap.add_argument("--catalogue", default="", help="enrolled root (default $SOS_CATALOGUE, else out/objects)")
     a = ap.parse_args(argv)
+    if a.path:
+        return print_path(a.path, a.catalogue)
     if a.write_builtin:
         d = builtin_from_simulator()
         d["provenance"]["date"] = _dt.date.today().isoformat()

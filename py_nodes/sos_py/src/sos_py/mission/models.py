@@ -2,6 +2,12 @@
 
 * far GMMs: ``--far-model``, else the catalogue's model when objects were enrolled
   (``./sos enroll``), else ``config/far.yaml`` ``model`` (``./sos train far --library``);
+* near BoW + SVM: ``$SOS_NEAR_MODEL``, else the catalogue's model when objects were enrolled,
+  else the committed ``cpp_nodes/sos_cpp/models/near_library``;
+* ``resolve_far`` / ``resolve_near`` are the one resolver: ``./sos demo``, the far_guess node and
+  the launch files (``python -m sos_py.catalogue --path near``) use it. When the catalogue has
+  enrolled objects, its model must exist, load and know them: else ModelMissing naming the
+  file, never a silent fall back to the built-in model (which does not know them);
 * VOPs: an enrolled object's own (``ROOT/<name>/vop.json``), else ``config/vop.yaml`` ``dir``
   (``./sos train vop``). A class without a trained VOP gets an **interim** VOP from the
   catalogue's shape metadata (``interim_vop``), said in the report.
@@ -9,6 +15,8 @@
 from __future__ import annotations
 
 import math
+import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,14 +31,17 @@ class ModelMissing(RuntimeError):
 FAR_FALLBACK = ("out", "mission", "far_library.npz")    # where ./sos train far --library wrote it before
 
 
-def far_model_path(explicit: str | None = None) -> Path:
+BUILTIN_NEAR = ("cpp_nodes", "sos_cpp", "models", "near_library")
+
+
+@dataclass(frozen=True)
+class Resolved:
+    path: Path
+    source: str          # 'explicit', 'enrolled' (the catalogue's) or 'built-in'
+
+
+def _builtin_far() -> Path:
     import yaml
-    from sos_py.catalogue import default as catalogue
-    if explicit:
-        return Path(explicit)
-    enrolled = catalogue().far_model()
-    if enrolled is not None:
-        return enrolled
     cands = []
     try:
         cfg = yaml.safe_load(open(workspace_root() / "py_nodes" / "sos_py" / "config" / "far.yaml"))
@@ -44,6 +55,83 @@ def far_model_path(explicit: str | None = None) -> Path:
     raise ModelMissing(f"no far model for the object library (looked in {', '.join(map(str, cands))}); "
                        "make one with ./sos train far --library --out "
                        "py_nodes/sos_py/models/far_library.npz")
+
+
+def _unknown_enrolled(cat, known, path: Path, what: str) -> None:
+    missing = [n for n in cat.enrolled() if n not in known]
+    if missing:
+        raise ModelMissing(f"the catalogue's {what} {path} does not know the enrolled object(s) "
+                           f"{', '.join(missing)}: enroll them again (./sos enroll NAME --replace)")
+
+
+def _enrolled_file(cat, path: Path, what: str) -> Path:
+    if not path.exists():
+        raise ModelMissing(f"the catalogue {cat.root} has enrolled objects ({', '.join(cat.enrolled())}) "
+                           f"but no {what} {path}: enroll them again (./sos enroll NAME --replace)")
+    return path
+
+
+def resolve_far(explicit: str | None = None, cat=None) -> Resolved:
+    """The far model: ``explicit``, else the catalogue's (checked: it loads and knows every
+    enrolled object), else the built-in one."""
+    from sos_py.catalogue import default as catalogue
+    from sos_py.far.model import ModelError, load
+    if explicit:
+        return Resolved(Path(explicit), "explicit")
+    cat = cat or catalogue()
+    if not cat.enrolled():
+        return Resolved(_builtin_far(), "built-in")
+    f = _enrolled_file(cat, cat.models_dir() / "far.npz", "far model")
+    try:
+        model = load(f)
+    except ModelError as e:
+        raise ModelMissing(f"the catalogue's far model: {e}") from None
+    _unknown_enrolled(cat, model.objects, f, "far model")
+    return Resolved(f, "enrolled")
+
+
+def near_classes(model_dir: Path) -> list[str]:
+    """The classes of a near model folder (``classifier.yaml``'s list, as sos::near reads it);
+    ModelMissing naming the file when it is not a near model."""
+    text = ""
+    for name, fmt in (("vocabulary.yaml", "sos_near_vocabulary"), ("classifier.yaml", "sos_near_classifier")):
+        f = Path(model_dir) / name
+        try:
+            text = f.read_text(errors="replace")
+        except OSError as e:
+            raise ModelMissing(f"near model {model_dir}: cannot read {f}: {e.strerror}") from None
+        if not text.startswith("%YAML") or f"format: {fmt}" not in text[:4096]:
+            raise ModelMissing(f"near model file {f} is corrupt or not a sos near model (no 'format: {fmt}')")
+    lines = text.splitlines()          # classifier.yaml's
+    if "classes:" not in lines:
+        raise ModelMissing(f"near model file {f} has no class list: corrupt")
+    classes = []
+    for ln in lines[lines.index("classes:") + 1:]:
+        if not ln.startswith("   - "):
+            break
+        classes.append(ln[5:].strip().strip('"'))
+    if not classes:
+        raise ModelMissing(f"near model file {f} has an empty class list: corrupt")
+    return classes
+
+
+def resolve_near(explicit: str | None = None, cat=None) -> Resolved:
+    """The near model folder: ``explicit``, else $SOS_NEAR_MODEL, else the catalogue's (checked:
+    a near model that knows every enrolled object), else the committed one."""
+    from sos_py.catalogue import default as catalogue
+    explicit = explicit or os.environ.get("SOS_NEAR_MODEL")
+    if explicit:
+        return Resolved(Path(explicit), "explicit")
+    cat = cat or catalogue()
+    if not cat.enrolled():
+        return Resolved(workspace_root().joinpath(*BUILTIN_NEAR), "built-in")
+    d = _enrolled_file(cat, cat.models_dir() / "near", "near model")
+    _unknown_enrolled(cat, near_classes(d), d / "classifier.yaml", "near model")
+    return Resolved(d, "enrolled")
+
+
+def far_model_path(explicit: str | None = None) -> Path:
+    return resolve_far(explicit).path
 
 
 def far_params(overrides: dict | None = None) -> dict:

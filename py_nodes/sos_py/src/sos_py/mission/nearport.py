@@ -11,7 +11,6 @@ per port keeps the model loaded."""
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 import tempfile
@@ -34,16 +33,9 @@ class NearPortError(PortError):
 
 def default_model() -> Path:
     """$SOS_NEAR_MODEL, else the catalogue's model when objects were enrolled, else the committed
-    library model (cpp_nodes/sos_cpp/models/near_library)."""
-    env = os.environ.get("SOS_NEAR_MODEL")
-    if env:
-        return Path(env)
-    from sos_py.catalogue import default as catalogue
-    enrolled = catalogue().near_model()
-    if enrolled is not None:
-        return enrolled
-    from sos_py.common.config import workspace_root
-    return workspace_root() / "cpp_nodes" / "sos_cpp" / "models" / "near_library"
+    library model (cpp_nodes/sos_cpp/models/near_library): ``models.resolve_near``."""
+    from .models import resolve_near
+    return resolve_near().path
 
 
 def pose_text(T) -> str:
