@@ -10,6 +10,10 @@
   <arg name="gui" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/sos_mission.bag"/>
+  <arg name="catalogue" default="$(optenv SOS_CATALOGUE)" doc="enrolled objects (./sos enroll): their models are used"/>
+  <arg name="far_model" default="" doc="empty: the catalogue's, else the built-in one"/>
+  <arg name="near_model" default="" doc="empty: the catalogue's, else the built-in one"/>
+  <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="far_guess scores these and every enrolled object"/>
 
   <param name="/use_sim_time" value="false"/>
   <group if="$(arg drivers)">
@@ -27,5 +31,9 @@
     <arg name="gui" value="$(arg gui)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
+    <arg name="catalogue" value="$(arg catalogue)"/>
+    <arg name="far_model" value="$(arg far_model)"/>
+    <arg name="near_model" value="$(arg near_model)"/>
+    <arg name="queries" value="$(arg queries)"/>
   </include>
 </launch>

@@ -19,7 +19,15 @@
   <arg name="map_frame" default="odom"/>
   <arg name="cmd_vel" default="cmd_vel" doc="robot: mobile_base/commands/velocity"/>
   <arg name="camera" default="camera" doc="camera namespace (Kinect driver or simulator)"/>
-  <arg name="near_model" default="$(find sos_cpp)/models/near_library" doc="near recognizer model (BoW + SVM) made by ./sos train near"/>
+  <!-- Models: what ./sos demo runs (sos_py.mission.models.resolve_far/near): the catalogue's when
+       objects were enrolled (./sos enroll), else the built-in ones; an explicit arg wins. A broken
+       or missing catalogue model stops the launch with the file's name. -->
+  <arg name="catalogue" default="$(optenv SOS_CATALOGUE)" doc="enrolled object catalogue (empty: $SOS_CATALOGUE, else out/objects)"/>
+  <arg name="far_model" default="" doc="far model (.npz); empty: the catalogue's, else far.yaml's"/>
+  <arg name="near_model" default="" doc="near recognizer model folder (BoW + SVM); empty: the catalogue's, else $(find sos_cpp)/models/near_library"/>
+
+  <!-- every node (far_guess, executive) reads the same catalogue: objects, models, VOPs -->
+  <env name="SOS_CATALOGUE" value="$(arg catalogue)"/>
 
   <include if="$(arg sim)" file="$(find sos_bringup)/launch/sim.launch">
     <arg name="seed" value="$(arg seed)"/>
@@ -45,6 +53,7 @@
   <node pkg="sos_py" type="far_guess" name="far_guess" output="screen" respawn="true">
     <rosparam command="load" file="$(find sos_py)/config/far.yaml"/>
     <param name="queries" value="$(arg queries)"/>
+    <param name="model" value="$(arg far_model)"/>
     <remap from="image" to="$(arg camera)/rgb/image_raw"/>
     <!-- its D rectifies the image as floor_segmenter rectifies its frames: the blobs' pixels -->
     <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
@@ -53,7 +62,9 @@
   <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">
     <!-- the parameters sos_near_classify (the lockstep missions' recognizer) reads too -->
     <rosparam command="load" file="$(find sos_cpp)/config/near_recognizer.yaml"/>
-    <param name="model_dir" value="$(arg near_model)"/>
+    <param if="$(eval near_model != '')" name="model_dir" value="$(arg near_model)"/>
+    <param unless="$(eval near_model != '')" name="model_dir"
+           command="python3 -m sos_py.catalogue --path near --catalogue '$(arg catalogue)'"/>
     <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
   </node>
 
