@@ -126,3 +126,14 @@ def test_object_never_centred_is_refused(tmp_path, capsys):
 def test_taken_builtin_name_is_refused_before_reading(tmp_path, capsys):
     assert _enroll("mug", tmp_path / "none.bag", tmp_path / "objects") == 1
     assert "already in the catalogue (builtin)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("rgb, depth, pairs", [
+    ([0, 100_000_000], [0, 100_000_000], [(0, 0), (100_000_000, 100_000_000)]),     # the simulator
+    ([0, 33_000_000], [4_000_000, 37_500_000], [(0, 4_000_000), (33_000_000, 37_500_000)]),  # a driver
+    ([0, 33_000_000], [20_000_000], [(33_000_000, 20_000_000)]),           # 20 ms off: not a frame
+    ([0], [], []),
+])
+def test_pair_stamps(rgb, depth, pairs):
+    from sos_py.enroll.bag import pair_stamps
+    assert pair_stamps(rgb, depth) == pairs

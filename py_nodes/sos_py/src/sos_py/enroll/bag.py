@@ -3,7 +3,8 @@
 Topics are the Kinect driver's and the base's (``sim.record_bag.TOPICS``, what
 ``./sos sim capture`` and ``record.launch`` write): RGB (rgb8/bgr8), registered depth (32FC1 m
 or 16UC1 mm), the RGB camera_info, and the camera pose from /tf_static (base -> optical) and
-odom -> base from /odom (the nearest message within 0.2 s). Lens distortion in camera_info.D is ignored (a few pixels at the
+odom -> base from /odom (the nearest message within 0.2 s); an RGB image and the depth image
+nearest its stamp within ``PAIR_GAP_S`` make a frame. Lens distortion in camera_info.D is ignored (a few pixels at the
 image border; the object is at the centre).
 """
 from __future__ import annotations
@@ -61,6 +62,24 @@ def _static_chain(static: dict, base: str, child: str) -> np.ndarray:
     raise CaptureError(f"/tf_static has no chain from '{base}' to the camera frame '{child}'")
 
 
+PAIR_GAP_S = 0.015   # s, an RGB image and a depth image this close are one frame (a 30 Hz Kinect: 33 ms apart)
+
+
+def pair_stamps(rgb_ns: list[int], depth_ns: list[int], gap_s: float = PAIR_GAP_S) -> list[tuple[int, int]]:
+    """(RGB, depth) stamps in ns of one frame each: the nearest depth image within ``gap_s``.
+    The simulator stamps both alike; a live driver's streams may be a few ms apart."""
+    if not depth_ns:
+        return []
+    d = np.asarray(depth_ns, np.int64)
+    out = []
+    for r in rgb_ns:
+        i = int(np.searchsorted(d, r))
+        j = min((k for k in (i - 1, i) if 0 <= k < len(d)), key=lambda k: abs(int(d[k]) - r))
+        if abs(int(d[j]) - r) <= gap_s * 1e9:
+            out.append((r, int(d[j])))
+    return out
+
+
 def read_capture(path, every: int = 1) -> tuple[list[CapFrame], dict]:
     """Frames (every ``every``-th RGB-D pair) and a summary; CaptureError on a bad bag."""
     import rosbag
@@ -94,9 +113,12 @@ def read_capture(path, every: int = 1) -> tuple[list[CapFrame], dict]:
                 depths[msg.header.stamp.to_nsec()] = msg
     if not odom:
         raise CaptureError(f"bag {path} has no /odom: the camera's pose is needed to place the views")
-    stamps = sorted(set(rgbs) & set(depths))
-    if not stamps:
-        raise CaptureError(f"bag {path}: no RGB image has a depth image of the same stamp")
+    pairs = pair_stamps(sorted(rgbs), sorted(depths))
+    if not pairs:
+        raise CaptureError(f"bag {path}: no RGB image has a depth image within {PAIR_GAP_S * 1e3:.0f} ms "
+                           "of its stamp")
+    stamps = [r for r, _ in pairs]
+    depths = {r: depths[d] for r, d in pairs}
     cam = PinholeCamera(info.width, info.height, info.K[0], info.K[4], info.K[2], info.K[5])
     T_base_opt = _static_chain(static, odom[0][2], rgbs[stamps[0]].header.frame_id)
     ot = np.array([o[0] for o in odom])
