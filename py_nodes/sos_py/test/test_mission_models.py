@@ -105,7 +105,9 @@ def _dump_params(*args):
                        capture_output=True, text=True, timeout=120)
     if "sos_bringup" in r.stderr and "not found" in r.stderr:
         pytest.skip("sos_bringup is not on ROS_PACKAGE_PATH")
-    return r.returncode, (yaml.safe_load(r.stdout) if r.returncode == 0 else None), r.stderr
+    # a launch file that does not load: stderr says why (--dump-params still exits 0, prints nothing)
+    ok = r.returncode == 0 and r.stdout.strip()
+    return (0 if ok else 1), (yaml.safe_load(r.stdout) if ok else None), r.stderr
 
 
 def test_search_launch_resolves_the_models_as_the_demo(enrolled, tmp_path):

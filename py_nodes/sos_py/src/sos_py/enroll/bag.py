@@ -1,7 +1,7 @@
 """Read an enrollment capture bag into plain frames (the adapter: rosbag in, numpy out).
 
 Topics are the Kinect driver's and the base's (``sim.record_bag.TOPICS``, what
-``./sos sim capture`` and ``record.launch`` write): RGB (rgb8/bgr8), registered depth (32FC1 m
+``./sos sim capture`` and ``enroll.launch`` write): RGB (rgb8/bgr8), registered depth (32FC1 m
 or 16UC1 mm), the RGB camera_info, and the camera pose from /tf_static (base -> optical) and
 odom -> base from /odom (the nearest message within 0.2 s); an RGB image and the depth image
 nearest its stamp within ``PAIR_GAP_S`` make a frame. Lens distortion in camera_info.D is ignored (a few pixels at the
@@ -93,7 +93,7 @@ def read_capture(path, every: int = 1) -> tuple[list[CapFrame], dict]:
                    if t not in topics]
         if missing:
             raise CaptureError(f"bag {path} has no {', '.join(missing)}: an enrollment capture needs "
-                               f"{RGB}, {DEPTH} and {INFO} (record.launch / ./sos sim capture)")
+                               f"{RGB}, {DEPTH} and {INFO} (enroll.launch / ./sos sim capture)")
         static, odom, rgbs, depths, info, sim = {}, [], {}, {}, None, []
         for topic, msg, _ in bag.read_messages(topics=[RGB, DEPTH, INFO, "/tf_static", "/odom", GT]):
             if topic == GT and not sim:

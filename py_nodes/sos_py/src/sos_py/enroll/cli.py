@@ -1,6 +1,6 @@
 """``./sos enroll NAME --bag CAPTURE.bag [--replace]``: teach the robot a new object.
 
-From a capture (``./sos sim capture`` or ``record.launch`` on the robot: the Kinect driven or
+From a capture (``./sos sim capture`` or ``enroll.launch`` on the robot: the Kinect driven or
 carried around the object on the floor, then a pass from farther away) it segments the object
 in every frame, then builds, each reported with its views, angles and distances:
 
