@@ -9,7 +9,7 @@
   <arg name="seed" default="1" doc="arena seed (sim only)"/>
   <arg name="trial" default="0" doc="trial of the seed: other object yaws and start pose (sim only)"/>
   <arg name="lockstep" default="false" doc="sim only: strict lockstep, the stack runs step for step what ./sos demo runs (tests, ./sos bench mission --stack ros)"/>
-  <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="queries placed in the arena (sim only)"/>
+  <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="queries placed in the arena (sim) and scored by far_guess, with every enrolled object"/>
   <arg name="strategy" default="full" doc="default strategy of the executive (a goal may name another)"/>
   <arg name="budget_m" default="" doc="path budget of a mission, m (empty: mission.yaml's)"/>
   <arg name="ideal_camera" default="" doc="sim only: true = the ideal camera, false = the realistic Kinect, empty = kinect.yaml's"/>
@@ -22,7 +22,7 @@
   <!-- Models: what ./sos demo runs (sos_py.mission.models.resolve_far/near): the catalogue's when
        objects were enrolled (./sos enroll), else the built-in ones; an explicit arg wins. A broken
        or missing catalogue model stops the launch with the file's name. -->
-  <arg name="catalogue" default="$(optenv SOS_CATALOGUE)" doc="enrolled object catalogue (empty: $SOS_CATALOGUE, else out/objects)"/>
+  <arg name="catalogue" default="$(optenv SOS_CATALOGUE)" doc="enrolled object catalogue folder (default $SOS_CATALOGUE; empty: out/objects)"/>
   <arg name="far_model" default="" doc="far model (.npz); empty: the catalogue's, else far.yaml's"/>
   <arg name="near_model" default="" doc="near recognizer model folder (BoW + SVM); empty: the catalogue's, else $(find sos_cpp)/models/near_library"/>
 
