@@ -124,3 +124,27 @@ def test_search_launch_resolves_the_models_as_the_demo(enrolled, tmp_path):
     _break_near(enrolled)                                    # the launch stops, naming the file
     code, p, err = _dump_params(f"catalogue:={enrolled.root}")
     assert code != 0 and "_models/near/classifier.yaml is corrupt" in err
+
+
+def test_enrolled_vop_is_no_fallback(enrolled, monkeypatch, tmp_path):
+    """An enrolled object's own VOP is what load_vops plans with: no 'interim VOP' note."""
+    import shutil
+
+    from sos_py import catalogue as C
+    from sos_py.mission.models import fallbacks, load_vops
+    from sos_py.vop.vop import Vop
+    monkeypatch.setenv("SOS_CATALOGUE", str(enrolled.root))
+    C.reload()
+    try:
+        empty = tmp_path / "no_vops"
+        empty.mkdir()
+        assert any("my_mug" in n for n in fallbacks(["my_mug"], "x.npz", empty))
+        mug = Vop.load(workspace_root() / "py_nodes/sos_py/models/vop/mug.json")
+        shutil.copy(workspace_root() / "py_nodes/sos_py/models/vop/mug.json", enrolled.object_dir("my_mug") / "vop.json")
+        assert fallbacks(["my_mug"], "x.npz", empty) == []
+        vops, src = load_vops(["my_mug"], empty)
+        assert src["my_mug"] == f"trained {enrolled.object_dir('my_mug') / 'vop.json'}"
+        assert vops["my_mug"].object_class == mug.object_class
+    finally:
+        monkeypatch.delenv("SOS_CATALOGUE")
+        C.reload()

@@ -201,10 +201,13 @@ def load_vops(classes, directory: Path | None = None) -> tuple[dict, dict]:
 def fallbacks(queries, far_explicit: str | None = None, vop_directory: Path | None = None) -> list[str]:
     """What a mission for ``queries`` would run on instead of the configured models (printed at
     start, listed under ``interim`` in the report): interim VOPs, a far model found elsewhere."""
+    from sos_py.catalogue import default as catalogue
     from sos_py.vop.config import vop_dir
     d = vop_directory or vop_dir()
+    # an enrolled object's own VOP counts, as in load_vops
     out = [f"no trained VOP of {c} in {d}: planning with an interim VOP from its shape (./sos train vop)"
-           for c in queries if not any((d / f"{c}{ext}").is_file() for ext in (".json", ".npz"))]
+           for c in queries if catalogue().vop_file(c) is None
+           and not any((d / f"{c}{ext}").is_file() for ext in (".json", ".npz"))]
     if not far_explicit:
         try:
             p = far_model_path()
