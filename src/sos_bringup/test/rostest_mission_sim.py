@@ -10,6 +10,7 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 
 from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, GroundTruthObjectArray
+from sos_py.ros.trial import wait_result
 
 from sim_drift import Drift
 
@@ -27,7 +28,7 @@ class MissionSim(unittest.TestCase):
     def send(self, queries, budget, timeout=60.0, feedback=None):
         self.client.send_goal(FindObjectsGoal(queries=queries, time_budget_s=budget),
                               feedback_cb=feedback)
-        self.assertTrue(self.client.wait_for_result(rospy.Duration(timeout)), "no result in time")
+        wait_result(self.client, timeout)      # wall time: in lockstep the clock stands still between goals
         return self.client.get_state(), self.client.get_result()
 
     def test_1_bad_goals_rejected(self):
