@@ -23,7 +23,8 @@ def _package_xmls():
 def test_a_clone_in_a_workspace_src_finds_each_package_once():
     catkin_pkg = pytest.importorskip("catkin_pkg.packages")
     # as catkin_make in WS crawls WS/src/sos; duplicates raise "Multiple packages found"
-    found = catkin_pkg.find_packages(str(ROOT), exclude_paths=[str(ROOT / "build"), str(ROOT / "devel")])
+    # the workspace's own spaces (install/: ./sos test's install-space check) are never in a clone
+    found = catkin_pkg.find_packages(str(ROOT), exclude_paths=[str(ROOT / d) for d in ("build", "devel", "install")])
     assert sorted(pkg.name for pkg in found.values()) == sorted(PACKAGES)
     assert all(path.startswith("src/") for path in found), found
 
