@@ -37,6 +37,7 @@ class Stack:
     def __init__(self):
         self.lock = threading.Lock()
         self.pids, self.ids_by_pid, self.true = {}, {}, None
+        self.dead = set()    # killed pids: a status of theirs still in flight names no process
         rospy.Subscriber("/diagnostics", DiagnosticArray, self._diag, queue_size=50)
         rospy.Subscriber("detections", FloorObjectArray, self._dets, queue_size=50)
         rospy.Subscriber("sim_ground_truth/odom", Odometry, self._true, queue_size=5)
@@ -45,7 +46,7 @@ class Stack:
         with self.lock:
             for st in msg.status:
                 v = {kv.key: kv.value for kv in st.values}
-                if "pid" in v:
+                if "pid" in v and int(v["pid"]) not in self.dead:
                     self.pids[st.name.split(":")[0]] = int(v["pid"])
 
     def _dets(self, msg):
@@ -63,6 +64,11 @@ class Stack:
         assert pid, f"no pid of {node} on /diagnostics"
         rospy.logwarn("faults_mission: killing %s (pid %d)", node, pid)
         os.kill(pid, signal.SIGKILL)
+        with self.lock:
+            # detections until the new process's first status belong to no known pid (they were
+            # counted as the killed one's: its successor's ids then looked reused)
+            self.dead.add(pid)
+            self.pids[node] = None
         return pid
 
 
