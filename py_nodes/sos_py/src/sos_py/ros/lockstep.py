@@ -34,11 +34,12 @@ class Inputs:
         with self._cv:
             return min(self.stamps.values())
 
-    def wait_for(self, stamp: float, timeout_s: float, stop=lambda: False) -> bool:
-        """True once every input has a message stamped ``stamp`` or later."""
+    def wait_for(self, stamp: float, timeout_s: float, stop=lambda: False, names=None) -> bool:
+        """True once every input (of ``names``, default all) has a message stamped ``stamp`` or later."""
         end = time.monotonic() + timeout_s
+        names = list(names or self.stamps)
         with self._cv:
-            while min(self.stamps.values()) < stamp - 1e-9:
+            while min(self.stamps[n] for n in names) < stamp - 1e-9:
                 left = end - time.monotonic()
                 if left <= 0 or stop():
                     return False

@@ -239,17 +239,11 @@ class RosPorts:
         at arrival was never seen). Waits, bounded in wall time, until detections and beliefs are
         stamped ``settle_s`` after arrival (a frame pair's gap: its second frame is answered)."""
         t = rospy.get_time() + self.settle_s
-        end = time.monotonic() + self.settle_timeout
-        while not rospy.is_shutdown():
-            det, bel = self.inputs.stamps["detections"], self.inputs.stamps["beliefs"]
-            if min(det, bel) >= t - 1e-9:
-                return True
-            if time.monotonic() > end:
-                rospy.logwarn("executive: no detections and beliefs of %.2f s (a goal reached %.2f s before) "
-                              "within %.1f s wall (newest: detections %.2f s, beliefs %.2f s): deciding on "
-                              "what there is", t, self.settle_s, self.settle_timeout, det, bel)
-                return False
-            time.sleep(0.02)
+        if self.inputs.wait_for(t, self.settle_timeout, rospy.is_shutdown, names=("detections", "beliefs")):
+            return True
+        rospy.logwarn("executive: no detections and beliefs of %.2f s (a goal reached %.2f s before) within "
+                      "%.1f s wall (newest: %s): deciding on what there is", t, self.settle_s,
+                      self.settle_timeout, self.inputs.stamps)
         return False
 
     def _wait_result(self, stop) -> NavOutcome:
