@@ -61,6 +61,17 @@ def test_summary_line_and_exit_code(tmp_path, capsys):
     assert capsys.readouterr().out.strip().splitlines()[-1] == "2 passed, 1 failed"
 
 
+def test_summary_shows_why_a_case_failed(tmp_path, capsys):
+    (tmp_path / "r.xml").write_text(
+        '<testsuite tests="1"><testcase classname="c" name="t"><error type="CaptureError" '
+        'message="bag has no /odom">Traceback\n  line 1\nCaptureError: bag has no /odom'
+        '</error></testcase></testsuite>')
+    assert testing.main(["summary", str(tmp_path)]) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "FAILED tmp_path_name/c.t".replace("tmp_path_name", tmp_path.name)
+    assert "    CaptureError: bag has no /odom" in out and "    bag has no /odom" in out
+
+
 def test_no_tests_at_all_is_a_failure(tmp_path):
     assert testing.main(["summary", str(tmp_path)]) == 1
 

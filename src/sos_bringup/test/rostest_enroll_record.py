@@ -8,7 +8,7 @@ import numpy as np
 import rospy
 import rostest
 
-from sos_py.enroll.bag import read_capture
+from sos_py.enroll.bag import CaptureError, read_capture
 
 
 class EnrollRecord(unittest.TestCase):
@@ -20,6 +20,11 @@ class EnrollRecord(unittest.TestCase):
         self.assertTrue(os.path.isfile(bag), f"{bag} not written")
         try:
             frames, summary = read_capture(bag)
+        except CaptureError as e:
+            import rosbag
+            with rosbag.Bag(bag) as b:
+                counts = {t: i.message_count for t, i in b.get_type_and_topic_info().topics.items()}
+            self.fail(f"{e} (messages per topic: {counts})")
         finally:
             os.remove(bag)
         self.assertGreaterEqual(summary["frames"], 3, summary)

@@ -21,8 +21,17 @@ def write_junit(path: str, name: str, failed: bool, log_path: str) -> None:
         f"</testcase></testsuite>\n")
 
 
-def count(results_dir: str) -> tuple[int, int, int, list[str]]:
-    """(passed, failed, skipped, names of failed cases) over every JUnit file below results_dir."""
+def _reason(case: ET.Element, lines: int = 12) -> str:
+    """The last lines of a failed case's message and text (CI shows only the log's tail)."""
+    el = case.find("failure")
+    el = case.find("error") if el is None else el
+    text = "\n".join(t for t in (el.get("message", ""), (el.text or "").strip()) if t)
+    return "\n".join(text.splitlines()[-lines:])
+
+
+def count(results_dir: str, reasons: list[str] | None = None) -> tuple[int, int, int, list[str]]:
+    """(passed, failed, skipped, names of failed cases) over every JUnit file below results_dir;
+    with ``reasons`` given, the tail of each failure's message is appended to it, in order."""
     passed = failed = skipped = 0
     failures: list[str] = []
     for f in sorted(Path(results_dir).rglob("*.xml")):
@@ -31,6 +40,8 @@ def count(results_dir: str) -> tuple[int, int, int, list[str]]:
         except ET.ParseError:
             failed += 1
             failures.append(f"{f.name} (unreadable result file)")
+            if reasons is not None:
+                reasons.append("")
             continue
         cases = root.iter("testcase")
         n_cases = 0
@@ -39,6 +50,8 @@ def count(results_dir: str) -> tuple[int, int, int, list[str]]:
             if case.find("failure") is not None or case.find("error") is not None:
                 failed += 1
                 failures.append(f"{f.parent.name}/{case.get('classname', '')}.{case.get('name', '')}")
+                if reasons is not None:
+                    reasons.append(_reason(case))
             elif case.find("skipped") is not None:
                 skipped += 1
             else:
@@ -46,6 +59,8 @@ def count(results_dir: str) -> tuple[int, int, int, list[str]]:
         if n_cases == 0 and (int(root.get("failures", 0) or 0) or int(root.get("errors", 0) or 0)):
             failed += 1  # a suite that failed before running any case (e.g. rostest could not start)
             failures.append(f"{f.name} (suite error)")
+            if reasons is not None:
+                reasons.append("")
     return passed, failed, skipped, failures
 
 
@@ -54,9 +69,12 @@ def main(argv: list[str]) -> int:
         write_junit(argv[1], argv[2], argv[3] != "0", argv[4])
         return 0
     if argv[:1] == ["summary"] and len(argv) == 2:
-        passed, failed, skipped, failures = count(argv[1])
-        for name in failures:
+        reasons: list[str] = []
+        passed, failed, skipped, failures = count(argv[1], reasons)
+        for name, why in zip(failures, reasons):
             print(f"FAILED {name}")
+            for line in why.splitlines():
+                print(f"    {line}")
         line = f"{passed} passed, {failed} failed"
         print(line + (f", {skipped} skipped" if skipped else ""))
         return 1 if failed or passed == 0 else 0
