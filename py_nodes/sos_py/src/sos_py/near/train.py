@@ -32,7 +32,6 @@ def render_training_set(root: Path, classes: list[str] | None, n_per_class: int,
     from .views import library_classes, render_parallel, sample_views
     classes = classes or library_classes()
     views = sample_views(classes, n_per_class, np.random.default_rng(seed), prefix=prefix)
-    print(f"rendering {len(views)} views of {len(classes)} objects into {root}")
     render_parallel(root, views, jobs, realistic=realistic)
     return root
 

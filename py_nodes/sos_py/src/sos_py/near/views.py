@@ -72,13 +72,27 @@ def render_views(out_dir: Path, views: list[View], log=print, realistic: bool | 
         if path.exists():
             written += 1
             continue
+        if _no_object_marker(path).exists():
+            continue
         frame = render(v.class_name, v.distance, v.azimuth_deg, realistic=realistic)
         crop = crop_frame(frame)
         if crop is None:
+            _no_object_marker(path).parent.mkdir(parents=True, exist_ok=True)
+            _no_object_marker(path).touch()
             continue
         write_pcd(path, crop[0], crop[1], frame.T_world_optical)
         written += 1
     return written
+
+
+def _no_object_marker(pcd: Path) -> Path:
+    """Beside a view's PCD path: the view was rendered and showed no object (not rendered again)."""
+    return pcd.with_suffix(".no_object")
+
+
+def _rendered(out_dir: Path, v: "View") -> bool:
+    pcd = Path(out_dir) / v.class_name / f"{v.name}.pcd"
+    return pcd.exists() or _no_object_marker(pcd).exists()
 
 
 def render_task(out_dir: str, views: list[dict], realistic: bool | None = None) -> dict:
@@ -94,17 +108,25 @@ def render_parallel(out_dir: Path, views: list[View], jobs: int = 1, realistic: 
 
     from sos_py.common.executor import Task, run_tasks
     by_class: dict[str, list] = {}
+    done = 0
     for v in views:
+        if _rendered(out_dir, v):      # a class with nothing left starts no process
+            done += Path(out_dir, v.class_name, f"{v.name}.pcd").exists()
+            continue
         by_class.setdefault(v.class_name, []).append(asdict(v))
     tasks = [Task(c, "sos_py.near.views:render_task", {"out_dir": str(out_dir), "views": vs,
                                                         "realistic": realistic})
              for c, vs in by_class.items()]
+    todo = sum(len(vs) for vs in by_class.values())
+    print(f"rendering {todo} of {len(views)} views into {out_dir} ({len(views) - todo} there already)")
+    if not tasks:
+        return done
     res = run_tasks(tasks, jobs, desc="rendering views", unit="class", describe=lambda t, r: (
         f"  {t.key}: ERROR {r['error']}" if "error" in r else None))
     failed = [f"{k}: {r['error']}" for k, r in res.items() if "error" in r]
     if failed:
         raise RuntimeError("rendering failed: " + "; ".join(failed))
-    return sum(r["written"] for r in res.values())
+    return done + sum(r["written"] for r in res.values())
 
 
 def sample_views(classes: list[str], n_per_class: int, rng: np.random.Generator,
