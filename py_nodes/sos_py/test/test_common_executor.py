@@ -20,6 +20,9 @@ def taskmod(tmp_path, monkeypatch):
             CALLS += 1
             return {"x": x, "calls": CALLS, "pid": os.getpid()}
 
+        def env(name):
+            return {"value": os.environ.get(name)}
+
         def fail(msg):
             raise ValueError(msg)
 
@@ -56,6 +59,13 @@ def test_local_cluster_runs_every_task_once_on_two_workers(taskmod):
     assert sorted(k for k, *_ in seen) == ["t0", "t1", "t2", "t3"]
     assert all(f"t{x}" == k and calls == 1 for k, x, calls, _ in seen)
     assert len({pid for *_, pid in seen}) == 4
+
+
+def test_a_task_on_a_worker_keeps_glibcs_own_malloc_thresholds(taskmod):
+    # Dask's nanny sets MALLOC_TRIM_THRESHOLD_ for its workers; a task inheriting it ran 2x slower
+    with Executor(jobs=2) as ex:
+        (_, res), = ex.as_completed([Task("e", f"{taskmod}:env", {"name": "MALLOC_TRIM_THRESHOLD_"})])
+    assert res["value"] is None
 
 
 def test_run_tasks_without_cluster_reports_each_result(taskmod, capsys):

@@ -81,8 +81,17 @@ def _python() -> str:
     return str(venv) if venv.exists() else sys.executable
 
 
+# Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 for its workers; inherited by a task, it
+# switches off glibc's dynamic mmap threshold, so every image-sized array is mmapped and
+# page-faulted afresh: a mission ran 2.1x slower on a worker than on its own (81 s vs 38 s).
+_NOT_INHERITED = ("MALLOC_TRIM_THRESHOLD_",)
+
+
 def _child_env() -> dict:
     env = dict(os.environ)
+    if env.get("DASK_PARENT"):              # only a worker's settings, not the user's own
+        for k in _NOT_INHERITED:
+            env.pop(k, None)
     for k, v in _ONE_THREAD.items():
         env.setdefault(k, v)
     src = str(Path(__file__).resolve().parents[2])      # .../sos_py/src: importable in the child
