@@ -12,7 +12,7 @@ from typing import Callable, Protocol
 
 import numpy as np
 
-from sos_py.common.params import Param, ParamError
+from sos_py.common.params import Param, params_dataclass
 
 STRATEGIES = ("greedy", "gmm", "gmm_vop", "multiview", "full", "pomdp", "oracle")
 # far perception of the simulated missions; all but "camera" are ground truth, for evaluation
@@ -117,12 +117,12 @@ class MissionResult:
 # ----------------------------------------------------------------------------- parameters
 SPEC = [
     Param("strategy", "full", "search strategy: greedy, gmm, gmm_vop, multiview, full, pomdp, oracle"),
-    Param("budget_m", 60.0, "m, most path length of a mission (0 = no limit)", 0.0, 1e4),
-    Param("budget_s", 900.0, "s, most (simulated) time of a mission (must be > 0)", 0.0, 1e6),
+    Param("budget_m", 60.0, "most path length of a mission (0 = no limit)", 0.0, 1e4, unit="m"),
+    Param("budget_s", 900.0, "most (simulated) time of a mission (must be > 0)", 0.0, 1e6, unit="s"),
     Param("ct_points", 400, "C_t: depth points on a blob above which it is recognised directly "
           "from the current cloud (002 III step 2)", 1, 1000000),
-    Param("direct_min_m", 0.7, "m, no direct look at a blob closer than this (the camera's blind "
-          "zone)", 0.0, 5.0),
+    Param("direct_min_m", 0.7, "no direct look at a blob closer than this (the camera's blind "
+          "zone)", 0.0, 5.0, unit="m"),
     Param("direct_min_points", 450, "points a direct look needs to claim a find; fewer make the blob a "
           "candidate to confirm from a viewpoint", 0, 1000000),
     Param("claim_min_points", 100, "points a look from a viewpoint needs to claim a find; fewer make "
@@ -143,29 +143,29 @@ SPEC = [
           0.0, 1.0),
     Param("direct_failure_rb", 0.3, "assumed recognition rate of a direct (no viewpoint) look, "
           "for the belief update after it fails", 0.0, 0.99),
-    Param("view_distance_m", 1.0, "m, distance of simple (non-VOP) viewpoints from the object",
-          0.5, 3.0),
+    Param("view_distance_m", 1.0, "distance of simple (non-VOP) viewpoints from the object",
+          0.5, 3.0, unit="m"),
     Param("frames", 4, "frames registered along an approach trajectory (001 Fig. 7)", 1, 10),
     Param("multiview_views", 2, "viewpoints visited per candidate by 'multiview'", 1, 6),
-    Param("step_m", 1.5, "m, finite step towards unresolved blobs when nothing is promising "
-          "(002 III step 5)", 0.2, 5.0),
+    Param("step_m", 1.5, "finite step towards unresolved blobs when nothing is promising "
+          "(002 III step 5)", 0.2, 5.0, unit="m"),
     Param("unresolved_views", 3, "a blob seen fewer times than this from far is unresolved", 1, 50),
-    Param("structure_min_m", 0.6, "m, a run of occupied map cells this long is a wall or furniture "
-          "(blobs on it are not candidates)", 0.1, 10.0),
-    Param("structure_margin_m", 0.1, "m, how close to structure a blob counts as lying on it", 0.0, 1.0),
-    Param("frontier_min_cells", 20, "cells, frontiers shorter than this are not explored (depth "
-          "shadows of small objects)", 1, 10000),
-    Param("coverage_range_m", 4.0, "m, exploration counts floor as searched once the camera saw it "
-          "from this near (0 = plain frontiers of the map)", 0.0, 6.0),
+    Param("structure_min_m", 0.6, "a run of occupied map cells this long is a wall or furniture "
+          "(blobs on it are not candidates)", 0.1, 10.0, unit="m"),
+    Param("structure_margin_m", 0.1, "how close to structure a blob counts as lying on it", 0.0, 1.0, unit="m"),
+    Param("frontier_min_cells", 20, "frontiers shorter than this are not explored (depth "
+          "shadows of small objects)", 1, 10000, unit="cells"),
+    Param("coverage_range_m", 4.0, "exploration counts floor as searched once the camera saw it "
+          "from this near (0 = plain frontiers of the map)", 0.0, 6.0, unit="m"),
     Param("look_around", True, "look around at the start (six headings), to detect from far all around"),
-    Param("look_around_step_m", 0.15, "m, drive along each heading of the look-around (parallax)", 0.05, 1.0),
+    Param("look_around_step_m", 0.15, "drive along each heading of the look-around (parallax)", 0.05, 1.0, unit="m"),
     Param("blind_retries", 2, "looks again after a look the camera could not make (no usable cloud: "
           "all NaN facing a wall, none, stale), each after backing off (0 = never)", 0, 10),
-    Param("blind_backoff_m", 0.4, "m, backing off from the object before looking again after such a "
-          "look", 0.05, 2.0),
+    Param("blind_backoff_m", 0.4, "backing off from the object before looking again after such a "
+          "look", 0.05, 2.0, unit="m"),
     Param("max_recognizer_failures", 3, "recognizer errors in a row (no model, no cloud) that end "
           "the mission", 1, 1000),
-    Param("min_blob_views", 2, "views before a blob is trusted as an object", 1, 20),
+    Param("min_blob_views", 1, "views before a blob is trusted as an object", 1, 20),
     Param("max_iterations", 200, "decision points per mission (a safety net)", 1, 10000),
     Param("planner_horizon", 6, "most visits along a branch of the decision graph", 1, 20),
     Param("planner_penalty_gain", 3.0, "k of eq. 10: cost gain of a control that led to a failure",
@@ -176,64 +176,13 @@ SPEC = [
 ]
 
 
-@dataclass
+@params_dataclass(SPEC, error=MissionInputError, what="mission parameter")
 class MissionParams:
-    strategy: str = "full"
-    budget_m: float = 60.0
-    budget_s: float = 900.0
-    ct_points: int = 400
-    direct_min_m: float = 0.7
-    direct_min_points: int = 450
-    claim_min_points: int = 100
-    sparse_claim_probability: float = 0.95
-    sparse_rule_out_probability: float = 0.9
-    hint_probability: float = 0.2
-    sweep_ep: float = 0.1
-    ep_threshold: float = 0.2
-    fallback_ep_threshold: float = 0.05
-    accept_probability: float = 0.6
-    direct_failure_rb: float = 0.3
-    view_distance_m: float = 1.0
-    frames: int = 4
-    multiview_views: int = 2
-    step_m: float = 1.5
-    unresolved_views: int = 3
-    structure_min_m: float = 0.6
-    structure_margin_m: float = 0.1
-    frontier_min_cells: int = 20
-    coverage_range_m: float = 4.0
-    look_around: bool = True
-    look_around_step_m: float = 0.15
-    blind_retries: int = 2
-    blind_backoff_m: float = 0.4
-    max_recognizer_failures: int = 3
-    min_blob_views: int = 2
-    max_iterations: int = 200
-    planner_horizon: int = 6
-    planner_penalty_gain: float = 3.0
-    pomdp_simulations: int = 300
-    pomdp_horizon: int = 4
-    seed: int = 0
+    """The mission's parameters: one field per ``SPEC`` entry (config/mission.yaml is made from it)."""
 
     def __post_init__(self):
-        for p in SPEC:
-            try:
-                setattr(self, p.name, p.convert(getattr(self, p.name)))
-            except ParamError as e:
-                raise MissionInputError(str(e).replace("parameter ~", "mission parameter ")) from None
         if self.strategy not in STRATEGIES:
             raise MissionInputError(f"unknown strategy '{self.strategy}'; one of {', '.join(STRATEGIES)}")
-
-    @classmethod
-    def from_dict(cls, d: dict | None) -> "MissionParams":
-        d = dict(d or {})
-        bad = sorted(set(d) - {p.name for p in SPEC})
-        if bad:
-            import difflib
-            close = difflib.get_close_matches(bad[0], [p.name for p in SPEC], n=1)
-            raise MissionInputError(f"unknown mission parameter(s): {', '.join(bad)}"
-                                    + (f" (did you mean '{close[0]}'?)" if close else ""))
-        return cls(**d)
 
     @classmethod
     def load(cls, path=None, **overrides) -> "MissionParams":

@@ -23,7 +23,7 @@ from typing import Any, Callable, Mapping, Sequence, Union
 
 import numpy as np
 
-from sos_py.common.params import Param, ParamError
+from sos_py.common.params import Param, params_dataclass
 
 
 class PlanInputError(ValueError):
@@ -71,52 +71,28 @@ CONFIG_SPEC = [
           "(1 = the same k for every failure)", 1.0, 10.0),
     Param("horizon", 4, "most chance nodes (visits) along any branch of the plan; leaves at the "
           "horizon get the reward of their path so far (the paper's R3)", 1, 100),
-    Param("budget_m", 0.0, "m, most path length a plan may use (0 = no limit); a branch ends "
-          "when no viewpoint is within the budget", 0.0, 1e6),
-    Param("min_control_length_m", 0.05, "m, floor on every control length so a viewpoint at "
-          "the robot's position does not give an infinite reward", 1e-3, 10.0),
+    Param("budget_m", 0.0, "most path length a plan may use (0 = no limit); a branch ends "
+          "when no viewpoint is within the budget", 0.0, 1e6, unit="m"),
+    Param("min_control_length_m", 0.05, "floor on every control length so a viewpoint at "
+          "the robot's position does not give an infinite reward", 1e-3, 10.0, unit="m"),
     Param("exact_node_limit", 20000, "decision nodes the exact branch-and-bound may expand "
           "before it turns anytime (best plan so far + an optimality bound)", 1, 10_000_000),
-    Param("time_limit_s", 0.8, "s, wall time after which the search turns anytime", 0.001, 600.0),
+    Param("time_limit_s", 0.8, "wall time after which the search turns anytime (60 % for the full "
+          "horizon, the rest for the bound from shorter horizons)", 0.001, 600.0, unit="s"),
     Param("max_outcomes", 16, "most outcomes of one chance node; a viewpoint serving more "
           "objects keeps the ones it recognises best", 2, 256),
 ]
 
 
-@dataclass(frozen=True)
+@params_dataclass(CONFIG_SPEC, error=PlanInputError, what="planner parameter", frozen=True)
 class PlannerConfig:
-    """Planner parameters (py_nodes/sos_py/config/plan.yaml documents each)."""
-
-    penalty_gain: float = 3.0
-    penalty_growth: float = 1.0
-    horizon: int = 4
-    budget_m: float = 0.0
-    min_control_length_m: float = 0.05
-    exact_node_limit: int = 20000
-    time_limit_s: float = 0.8
-    max_outcomes: int = 16
-
-    def __post_init__(self) -> None:
-        for p in CONFIG_SPEC:
-            try:
-                object.__setattr__(self, p.name, p.convert(getattr(self, p.name)))
-            except ParamError as e:
-                raise PlanInputError(str(e).replace("parameter ~", "planner parameter ")) from None
+    """Planner parameters: one field per ``CONFIG_SPEC`` entry (config/plan.yaml is made from it)."""
 
     def gains(self) -> tuple[float, ...]:
         """k_1, k_2, ... for successive failures; the last one repeats."""
         if self.penalty_growth == 1.0:
             return (self.penalty_gain,)
         return tuple(self.penalty_gain * self.penalty_growth ** i for i in range(self.horizon))
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "PlannerConfig":
-        known = {p.name for p in CONFIG_SPEC}
-        unknown = set(d) - known
-        if unknown:
-            raise PlanInputError(f"unknown planner parameter(s) {sorted(unknown)}; "
-                                 f"known: {sorted(known)}")
-        return cls(**dict(d))
 
 
 def load_config(path: str | None = None) -> PlannerConfig:

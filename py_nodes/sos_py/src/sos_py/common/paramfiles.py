@@ -1,0 +1,184 @@
+"""The package's parameter files and the README's parameter lists, made from the ``Param`` specs.
+
+Each parameter is declared once (``sos_py.common.params.Param``: name, default and so type, unit,
+range, doc). ``config/<file>.yaml`` (what the launch files load and ``--params`` overrides) and
+the lists between ``<!-- params NODE -->`` and ``<!-- /params -->`` in the README are written
+from the specs by ``./sos params --write``; ``./sos params`` (and a pytest) fails when a
+committed file differs from what the specs give, so a value is changed in one place.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from sos_py.common.params import Param, _yaml_scalar
+
+COMMENT_COLUMN = 28
+WIDTH = 110
+
+
+@dataclass
+class ParamFile:
+    """One YAML file of the package's config/: ``header`` comment lines, then the specs' values
+    under ``root`` (None = at top level), nested by the ``/`` in the names."""
+    name: str
+    header: str
+    specs: Callable[[], list[Param]]           # lazy: imports the module that declares them
+    root: str | None = None
+    groups: Callable[[], dict[str, str]] = dict    # lazy: "group/sub" -> comment on its line
+
+
+def _comment(head: str, doc: str) -> list[str]:
+    """``head`` then ``# doc`` from COMMENT_COLUMN, wrapped to WIDTH with ``#   `` continuations."""
+    if not doc:
+        return [head]
+    col = max(COMMENT_COLUMN, len(head) + 1)
+    parts = textwrap.wrap(doc, max(30, WIDTH - col - 2))
+    lines = [head.ljust(col) + "# " + parts[0]]
+    lines += [" " * col + "#   " + p for p in parts[1:]]
+    return lines
+
+
+def render(pf: ParamFile) -> str:
+    out = ["# " + line if line else "#" for line in pf.header.strip("\n").split("\n")]
+    base = 0
+    if pf.root is not None:
+        out.append(f"{pf.root}:")
+        base = 1
+    opened: list[str] = []
+    comments = pf.groups()
+    for p in pf.specs():
+        *groups, leaf = p.name.split("/")
+        common = 0
+        while common < min(len(groups), len(opened)) and groups[common] == opened[common]:
+            common += 1
+        for depth in range(common, len(groups)):
+            key = "/".join(groups[:depth + 1])
+            out += _comment("  " * (base + depth) + f"{groups[depth]}:", comments.get(key, ""))
+        opened = groups
+        head = "  " * (base + len(groups)) + f"{leaf}: {_yaml_scalar(p.default)}"
+        out += _comment(head, p.doc())
+    return "\n".join(out) + "\n"
+
+
+def values(pf: ParamFile) -> dict:
+    """The nested mapping ``render(pf)`` holds (what yaml.safe_load gives back)."""
+    tree: dict = {}
+    for p in pf.specs():
+        *groups, leaf = p.name.split("/")
+        node = tree
+        for g in groups:
+            node = node.setdefault(g, {})
+        node[leaf] = list(p.default) if isinstance(p.default, tuple) else p.default
+    return {pf.root: tree} if pf.root is not None else tree
+
+
+# ----------------------------------------------------------------------------- the files
+def _mission():
+    from sos_py.mission.model import SPEC
+    return SPEC
+
+
+def _plan():
+    from sos_py.plan.model import CONFIG_SPEC
+    return CONFIG_SPEC
+
+
+def _floor():
+    from sos_py.floor.params import FLOOR_SPEC
+    return FLOOR_SPEC
+
+
+def _floor_groups():
+    from sos_py.floor.params import FLOOR_GROUPS
+    return FLOOR_GROUPS
+
+
+FILES = [
+    ParamFile("mission.yaml", """\
+The search mission (sos_py.mission): executive node (private ~mission/ parameters), ./sos demo and
+./sos bench mission read the same values. Papers: 002 sec. III, 000 sec. 3.2 / 4.4, 001 sec. III-A.
+Made from sos_py/mission/model.py SPEC by ./sos params --write: edit the SPEC, not this file.""",
+              _mission, root="mission"),
+    ParamFile("plan.yaml", """\
+Decision-analysis graph planner (sos_py.plan; papers 001 III-F eq. 7-12, 000 3.7).
+Loaded by the planner node (private parameters ~planner/...) and ./sos bench planner.
+Made from sos_py/plan/model.py CONFIG_SPEC by ./sos params --write: edit the spec, not this file.""",
+              _plan, root="planner"),
+    ParamFile("floor.yaml", """\
+Floor segmenter (sos_py.floor, node floor_segmenter): find small objects on the floor from far
+(papers 002 III-A, 000 3.3). Loaded by the launch file under ~ and by ./sos segment / bench.
+Made from sos_py/floor/params.py FLOOR_SPEC by ./sos params --write: edit the spec, not this file.""",
+              _floor, root="floor", groups=_floor_groups),
+]
+
+
+# ----------------------------------------------------------------------------- README lists
+# Nodes whose private parameters the README lists between <!-- params NAME --> markers; their
+# specs are the PARAMS (or NODE_PARAMS) lists of the node scripts in nodes/.
+NODES = ["simulator", "floor_segmenter", "far_guess", "navigator", "viewpoint_planner", "planner",
+         "executive", "pixel_to_ground"]
+_MARKER = re.compile(r"(<!-- params (\w+) -->\n)(.*?)(<!-- /params -->)", re.S)
+
+
+def node_spec(name: str) -> list[Param]:
+    """The parameter list a node script declares (imports the script: it needs rospy)."""
+    import importlib.machinery
+    import importlib.util
+
+    from sos_py.common.config import package_dir
+    path = package_dir("sos_py") / "nodes" / name
+    loader = importlib.machinery.SourceFileLoader(f"_sos_node_{name}", str(path))
+    spec = importlib.util.spec_from_loader(loader.name, loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return getattr(module, "NODE_PARAMS", None) or module.PARAMS
+
+
+def render_readme(text: str, spec_of: Callable[[str], list[Param]] = node_spec) -> str:
+    """``text`` with every marked parameter list rewritten from its node's spec."""
+    from sos_py.common.params import describe
+
+    def block(m):
+        return m.group(1) + describe(spec_of(m.group(2))) + "\n" + m.group(4)
+    return _MARKER.sub(block, text)
+
+
+# ----------------------------------------------------------------------------- check / write
+def targets(root: Path, readme: bool = True) -> list[tuple[Path, str]]:
+    """(path, the text the specs give) for every generated file under the workspace ``root``."""
+    cfg = root / "py_nodes" / "sos_py" / "config"
+    out = [(cfg / pf.name, render(pf)) for pf in FILES]
+    if readme:
+        path = root / "README.md"
+        out.append((path, render_readme(path.read_text())))
+    return out
+
+
+def stale(root: Path, readme: bool = True) -> list[Path]:
+    return [p for p, text in targets(root, readme) if not p.exists() or p.read_text() != text]
+
+
+def main(argv: list[str]) -> int:
+    from sos_py.common.config import workspace_root
+    ap = argparse.ArgumentParser(prog="sos params", description=__doc__.split("\n")[0])
+    ap.add_argument("--write", action="store_true", help="rewrite the files that differ")
+    a = ap.parse_args(argv)
+    root = workspace_root()
+    bad = stale(root)
+    if a.write:
+        for path, text in targets(root):
+            if path in bad:
+                path.write_text(text)
+                print(f"sos params: wrote {path.relative_to(root)}")
+        return 0
+    for path in bad:
+        print(f"sos params: {path.relative_to(root)} differs from the specs (./sos params --write)",
+              file=sys.stderr)
+    return 1 if bad else 0
+
