@@ -31,6 +31,7 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("bench", "vop"): ("sos_py.vop.bench", "recognition from VOP-chosen vs random viewpoints"),
     ("bench", "planner"): ("sos_py.plan.bench", "decision-graph planning time and plan quality vs greedy orders"),
     ("bench", "mission"): ("sos_py.mission.bench", "whole missions per strategy: path length, recovery, accuracy"),
+    ("params", None): ("sos_py.common.paramfiles", "check (--write: rewrite) config/*.yaml and the README's parameter lists against the specs"),
 }
 
 VERBS_WITH_NAME = {"train", "eval", "bench"}

@@ -114,17 +114,19 @@ def describe(spec: list[Param], prefix: str = "~") -> str:
     (generated between marker comments, see ``sos_py.common.paramfiles``) and --help."""
     lines = []
     for p in spec:
-        d = "required" if p.required else _yaml_scalar(p.default)
+        d = "required" if p.required else f"`{_yaml_scalar(p.default)}`"
         t = p.kind.__name__ if p.kind is not None else "any"
         unit = f", {p.unit}" if p.unit else ""
         rng = f" [{_num(p.lo)}, {_num(p.hi)}]" if p.lo is not None or p.hi is not None else ""
-        lines.append(f"- `{prefix}{p.name}` ({t}, `{d}`{unit}){rng}: {p.description}")
+        lines.append(f"- `{prefix}{p.name}` ({t}, {d}{unit}){rng}: {p.description}")
     return "\n".join(lines)
 
 
 def _yaml_scalar(v) -> str:
     """``v`` as one line of YAML (flow style for lists)."""
     import yaml
+    if v == "":
+        return '""'
     return yaml.safe_dump(v, default_flow_style=True, width=10**6).strip().removesuffix("\n...").strip()
 
 
