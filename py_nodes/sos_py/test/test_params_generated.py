@@ -18,7 +18,8 @@ def test_committed_yaml_is_what_the_spec_gives(pf):
     assert yaml.safe_load(path.read_text()) == values(pf)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("rospy") is None, reason="node scripts need rospy (source devel/)")
+@pytest.mark.skipif(importlib.util.find_spec("rospy") is None or importlib.util.find_spec("sos_msgs") is None,
+                    reason="the node scripts need rospy and sos_msgs (source devel/setup.bash)")
 def test_readme_parameter_lists_are_what_the_nodes_declare():
     text = (workspace_root() / "README.md").read_text()
     for node in NODES:

@@ -9,6 +9,7 @@ committed file differs from what the specs give, so a value is changed in one pl
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import re
 import sys
 import textwrap
@@ -99,6 +100,21 @@ def _floor_groups():
     return FLOOR_GROUPS
 
 
+def _nav():
+    from sos_py.nav.explore import VIEW_DISTANCE
+    from sos_py.nav.follower import FOLLOW_SPEC
+    from sos_py.nav.frontier import FRONTIER_SPEC
+    from sos_py.nav.navigator import IN_NAV_YAML, NAV_SPEC
+    from sos_py.nav.planner import PLAN_SPEC
+
+    def under(prefix, spec, skip=()):
+        return [dataclasses.replace(p, name=prefix + p.name) for p in spec if p.name not in skip]
+    return (under("navigation/", [p for p in NAV_SPEC if p.name in IN_NAV_YAML])
+            + under("navigation/plan/", PLAN_SPEC, ("robot_radius",))
+            + under("navigation/follow/", FOLLOW_SPEC)
+            + under("exploration/", FRONTIER_SPEC + [VIEW_DISTANCE], ("robot_radius",)))
+
+
 FILES = [
     ParamFile("mission.yaml", """\
 The search mission (sos_py.mission): executive node (private ~mission/ parameters), ./sos demo and
@@ -115,6 +131,12 @@ Floor segmenter (sos_py.floor, node floor_segmenter): find small objects on the 
 (papers 002 III-A, 000 3.3). Loaded by the launch file under ~ and by ./sos segment / bench.
 Made from sos_py/floor/params.py FLOOR_SPEC by ./sos params --write: edit the spec, not this file.""",
               _floor, root="floor", groups=_floor_groups),
+    ParamFile("nav.yaml", """\
+Navigation and exploration parameters (sos_py.nav). Loaded by launch/navigation.launch into
+the navigator's private namespace and read by ./sos bench mapping. The robot radius and speed
+limits come from catkin_ws_config/robot.yaml unless set here.
+Made from sos_py/nav/{navigator,planner,follower,frontier,explore}.py specs by ./sos params --write.""",
+              _nav),
 ]
 
 

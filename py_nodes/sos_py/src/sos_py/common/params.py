@@ -45,8 +45,7 @@ class Param:
 
     def doc(self) -> str:
         """``unit, description [lo, hi]`` as the YAML comments and READMEs show it."""
-        rng = f" [{_num(self.lo)}, {_num(self.hi)}]" if self.lo is not None or self.hi is not None else ""
-        return (f"{self.unit}, " if self.unit else "") + self.description + rng
+        return ", ".join(x for x in (self.unit, self.description) if x) + _range(self.lo, self.hi)
 
     def convert(self, value: Any) -> Any:
         kind = self.kind
@@ -70,6 +69,13 @@ class Param:
                 raise ParamError(f"parameter ~{self.name} must be a list, got {value!r}")
             value = kind(value)
         return value
+
+
+def _range(lo, hi) -> str:
+    """`` [lo, hi]``, `` (>= lo)``, `` (<= hi)`` or nothing."""
+    if lo is not None and hi is not None:
+        return f" [{_num(lo)}, {_num(hi)}]"
+    return f" (>= {_num(lo)})" if lo is not None else f" (<= {_num(hi)})" if hi is not None else ""
 
 
 def _num(x) -> str:
@@ -117,8 +123,7 @@ def describe(spec: list[Param], prefix: str = "~") -> str:
         d = "required" if p.required else f"`{_yaml_scalar(p.default)}`"
         t = p.kind.__name__ if p.kind is not None else "any"
         unit = f", {p.unit}" if p.unit else ""
-        rng = f" [{_num(p.lo)}, {_num(p.hi)}]" if p.lo is not None or p.hi is not None else ""
-        lines.append(f"- `{prefix}{p.name}` ({t}, {d}{unit}){rng}: {p.description}")
+        lines.append(f"- `{prefix}{p.name}` ({t}, {d}{unit}){_range(p.lo, p.hi)}: {p.description}")
     return "\n".join(lines)
 
 

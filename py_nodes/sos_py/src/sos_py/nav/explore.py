@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sos_py.common.params import Param
+
 from .frontier import Frontier, FrontierParams, closest_frontier
 from .grid import Grid, obstacle_distance
 
@@ -25,10 +27,14 @@ class ExploreGoal:
     frontier: Frontier
 
 
+VIEW_DISTANCE = Param("view_distance", 1.0, "look at a frontier from this far (the camera is blind "
+                      "below ~0.65 m)", 0.0, 5.0, unit="m")
+
+
 @dataclass
 class Explorer:
     params: FrontierParams = field(default_factory=FrontierParams)
-    view_distance: float = 1.0     # m, stand this far before the frontier (camera blind zone ~0.65 m)
+    view_distance: float = VIEW_DISTANCE.default   # m, stand this far before the frontier
     footprint_radius: float = 0.177  # m, cells the base has stood on are free
     visited: list = field(default_factory=list)
 

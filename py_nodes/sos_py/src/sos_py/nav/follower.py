@@ -2,27 +2,33 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numpy as np
+
+from sos_py.common.params import Param, params_dataclass
 
 
 def wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@dataclass
+FOLLOW_SPEC = [
+    Param("lookahead", 0.35, "pure-pursuit look-ahead distance", 0.1, 1.0, unit="m"),
+    Param("max_linear", 0.4, "top speed (<= robot.max_linear_speed; below the Kobuki's 0.7 for a camera "
+          "that must see)", unit="m/s"),
+    Param("max_angular", 1.5, "top turn rate (<= robot.max_angular_speed)", unit="rad/s"),
+    Param("max_linear_accel", 0.8, "", unit="m/s^2"),
+    Param("max_angular_accel", 4.0, "", unit="rad/s^2"),
+    Param("rotate_in_place", 0.7, "heading error above which the base turns on the spot", unit="rad"),
+    Param("goal_tolerance", 0.05, "position reached in the map frame (odometry drift adds to it)", unit="m"),
+    Param("yaw_tolerance", 0.15, "final heading reached (when the goal has an orientation)", unit="rad"),
+    Param("slow_down_distance", 0.5, "start braking this far from the goal", unit="m"),
+    Param("k_angular", 2.0, "heading gain when turning on the spot", unit="1/s"),
+]
+
+
+@params_dataclass(FOLLOW_SPEC, error=ValueError, what="navigation parameter follow/")
 class FollowerParams:
-    lookahead: float = 0.35          # m, pure-pursuit look-ahead distance
-    max_linear: float = 0.4          # m/s, below the Kobuki's 0.7 for a camera that must see
-    max_angular: float = 1.5         # rad/s
-    max_linear_accel: float = 0.8    # m/s^2
-    max_angular_accel: float = 4.0   # rad/s^2
-    rotate_in_place: float = 0.7     # rad, heading errors above this turn on the spot
-    goal_tolerance: float = 0.05     # m, position reached (odometry drift adds to it)
-    yaw_tolerance: float = 0.15      # rad, final heading reached
-    slow_down_distance: float = 0.5  # m, start braking this far from the goal
-    k_angular: float = 2.0           # 1/s, heading gain when turning on the spot
+    """Path follower parameters: one field per ``FOLLOW_SPEC`` entry."""
 
 
 class PurePursuit:

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
+from sos_py.common.params import Param, params_dataclass
+
 from .grid import FREE, UNKNOWN, Grid, obstacle_distance
 from .planner import distance_field
 
@@ -28,13 +30,19 @@ class Frontier:
         return len(self.cells)
 
 
-@dataclass
+FRONTIER_SPEC = [
+    Param("min_size", 8, "smaller frontiers are ignored (noise)", 1, None, unit="cells"),
+    Param("robot_radius", 0.227, "radius + margin: goals must be this far from obstacles (the navigator's)", unit="m"),
+    Param("blacklist_radius", 1.0, "skip frontier cells this close to a goal already tried (about what the "
+          "camera sees of a frontier from view_distance)", unit="m"),
+    Param("min_distance", 0.0, "skip frontiers closer than this", unit="m"),
+]
+
+
+@params_dataclass(FRONTIER_SPEC, error=ValueError, what="exploration parameter")
 class FrontierParams:
-    min_size: int = 8                  # cells; smaller frontiers are noise
-    robot_radius: float = 0.227        # m, radius + margin: goals must be this far from obstacles
-    blacklist_radius: float = 1.0      # m, frontier cells this close to a goal already tried are skipped
-                                       # (about what the camera sees of a frontier from view_distance)
-    min_distance: float = 0.0          # m, frontiers closer than this are skipped
+    """Frontier selection parameters: one field per ``FRONTIER_SPEC`` entry."""
+
     blacklist: list = field(default_factory=list)   # [(x, y), ...]
 
 

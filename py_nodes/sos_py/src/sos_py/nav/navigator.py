@@ -8,6 +8,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from sos_py.common.params import Param, params_dataclass
+
 from .follower import FollowerParams, PurePursuit
 from .grid import Grid, known_window, obstacle_distance
 from .planner import NavStatus, Plan, PlanParams, plan_path
@@ -26,21 +28,29 @@ def _build(kls, d: dict, where: str):
         raise ValueError(f"bad navigation parameter value in {where or 'navigation'}: {e}") from e
 
 
-@dataclass
+NAV_SPEC = [
+    Param("replan_period", 2.0, "replan on a new grid at least this often, even if the path is clear", 0.5, 10.0, unit="s"),
+    Param("timeout", 120.0, "per goal; then the goal aborts with TIMEOUT", unit="s"),
+    Param("stuck_time", 10.0, "no progress for this long while active -> STUCK", unit="s"),
+    Param("stuck_distance", 0.05, "displacement that counts as progress", unit="m"),
+    Param("stuck_yaw", 0.3, "rotation that counts as progress", unit="rad"),
+    Param("max_plan_failures", 3, "consecutive failed replans (on new grids) before NO_PATH"),
+    Param("detour_factor", 2.0, "NO_PATH after driving more than this x the goal's straight distance ..."),
+    Param("detour_m", 3.0, "... plus this (a goal behind an unmapped wall looks reachable); 0 factor: off", unit="m"),
+    Param("check_period", 0.5, "check the path against a new grid at most this often", unit="s"),
+    Param("window_margin", 1.0, "unknown kept around the seen part of the grid", unit="m"),
+]
+IN_NAV_YAML = ("replan_period", "timeout", "stuck_time", "stuck_distance", "stuck_yaw", "max_plan_failures",
+               "detour_factor", "detour_m")     # the others keep their defaults unless set
+
+
+@params_dataclass(NAV_SPEC, error=ValueError, what="navigation parameter")
 class NavigatorParams:
+    """Navigation loop parameters: one field per ``NAV_SPEC`` entry, plus the planner's and the
+    follower's."""
+
     plan: PlanParams = field(default_factory=PlanParams)
     follow: FollowerParams = field(default_factory=FollowerParams)
-    replan_period: float = 2.0        # s, replan this often on a new grid even if the path is clear
-    timeout: float = 120.0            # s, per goal
-    stuck_time: float = 10.0          # s, no motion for this long while active -> STUCK
-    stuck_distance: float = 0.05      # m, motion that counts as progress
-    stuck_yaw: float = 0.3            # rad, rotation that counts as progress
-    max_plan_failures: int = 3        # consecutive failed replans (on new grids) before giving up
-    detour_factor: float = 2.0        # a goal in unknown space behind a wall looks reachable until
-    detour_m: float = 3.0             # the map closes the gaps: NO_PATH after driving more than
-                                      # detour_factor x the straight distance + detour_m (0: off)
-    check_period: float = 0.5         # s, check the path against a new grid at most this often
-    window_margin: float = 1.0        # m of unknown kept around the seen part of the grid
 
     @classmethod
     def from_dict(cls, nav: dict, robot: dict | None = None) -> "NavigatorParams":

@@ -12,6 +12,8 @@ import numpy as np
 from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
+from sos_py.common.params import Param, params_dataclass
+
 from .grid import FREE, OCCUPIED, Grid, obstacle_distance, traversal_costs
 
 
@@ -30,15 +32,20 @@ class NavStatus(str, Enum):
     ACTIVE = "ACTIVE"                        # still going (not a final result)
 
 
-@dataclass
+PLAN_SPEC = [
+    Param("robot_radius", 0.177, "robot radius (catkin_ws_config/robot.yaml base_radius)", 0.01, 2.0, unit="m"),
+    Param("safety_margin", 0.05, "added to robot.base_radius: cells closer are untraversable", 0.0, 0.2, unit="m"),
+    Param("inflation_radius", 0.55, "paths pay extra cost closer than this to obstacles", unit="m"),
+    Param("unknown_cost", 2.0, "cost factor of unknown cells (1 = as free)", 1.0, None),
+    Param("clearance_weight", 4.0, "extra cost at the edge of the untraversable zone"),
+    Param("goal_shift", 0.1, "a goal just inside the untraversable zone moves to the nearest free cell clear "
+          "of it this close, like move_base's default_tolerance (0: refuse)", unit="m"),
+]
+
+
+@params_dataclass(PLAN_SPEC, error=ValueError, what="navigation parameter plan/")
 class PlanParams:
-    robot_radius: float = 0.177      # m, from catkin_ws_config/robot.yaml
-    safety_margin: float = 0.05      # m, added to the radius: cells closer are untraversable
-    inflation_radius: float = 0.55   # m, paths pay extra cost closer than this to obstacles
-    unknown_cost: float = 2.0        # cost factor of unknown cells (1 = as free)
-    clearance_weight: float = 4.0    # extra cost at the edge of the lethal zone
-    goal_shift: float = 0.1          # m, a goal just inside the lethal zone moves to the nearest
-                                     # free cell clear of it this close (like move_base's default_tolerance)
+    """Global planner parameters: one field per ``PLAN_SPEC`` entry."""
 
     @property
     def lethal_radius(self) -> float:
