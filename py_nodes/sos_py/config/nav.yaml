@@ -23,8 +23,8 @@ navigation:
     max_linear: 0.4         # m/s, top speed (<= robot.max_linear_speed; below the Kobuki's 0.7 for a camera
                             #   that must see)
     max_angular: 1.5        # rad/s, top turn rate (<= robot.max_angular_speed)
-    max_linear_accel: 0.8   # m/s^2
-    max_angular_accel: 4.0  # rad/s^2
+    max_linear_accel: 0.8   # m/s^2, most linear acceleration
+    max_angular_accel: 4.0  # rad/s^2, most angular acceleration
     rotate_in_place: 0.7    # rad, heading error above which the base turns on the spot
     goal_tolerance: 0.05    # m, position reached in the map frame (odometry drift adds to it)
     yaw_tolerance: 0.15     # rad, final heading reached (when the goal has an orientation)

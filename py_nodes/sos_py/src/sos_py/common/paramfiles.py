@@ -145,7 +145,9 @@ Made from sos_py/nav/{navigator,planner,follower,frontier,explore}.py specs by .
 # specs are the PARAMS (or NODE_PARAMS) lists of the node scripts in nodes/.
 NODES = ["simulator", "floor_segmenter", "far_guess", "navigator", "viewpoint_planner", "planner",
          "executive", "pixel_to_ground"]
-_MARKER = re.compile(r"(<!-- params (\w+) -->\n)(.*?)(<!-- /params -->)", re.S)
+# A marker may also name a file of FILES (<!-- params nav.yaml -->): its parameters as a node
+# that loads it into its private namespace sees them.
+_MARKER = re.compile(r"(<!-- params ([\w.]+) -->\n)(.*?)(<!-- /params -->)", re.S)
 
 
 def node_spec(name: str) -> list[Param]:
@@ -166,8 +168,16 @@ def render_readme(text: str, spec_of: Callable[[str], list[Param]] = node_spec) 
     """``text`` with every marked parameter list rewritten from its node's spec."""
     from sos_py.common.params import describe
 
+    files = {pf.name: pf for pf in FILES}
+
     def block(m):
-        return m.group(1) + describe(spec_of(m.group(2))) + "\n" + m.group(4)
+        name = m.group(2)
+        if name in files:
+            pf = files[name]
+            spec = [dataclasses.replace(p, name=f"{pf.root}/{p.name}") for p in pf.specs()] if pf.root else pf.specs()
+        else:
+            spec = spec_of(name)
+        return m.group(1) + describe(spec) + "\n" + m.group(4)
     return _MARKER.sub(block, text)
 
 

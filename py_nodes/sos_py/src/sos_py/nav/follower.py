@@ -16,8 +16,8 @@ FOLLOW_SPEC = [
     Param("max_linear", 0.4, "top speed (<= robot.max_linear_speed; below the Kobuki's 0.7 for a camera "
           "that must see)", unit="m/s"),
     Param("max_angular", 1.5, "top turn rate (<= robot.max_angular_speed)", unit="rad/s"),
-    Param("max_linear_accel", 0.8, "", unit="m/s^2"),
-    Param("max_angular_accel", 4.0, "", unit="rad/s^2"),
+    Param("max_linear_accel", 0.8, "most linear acceleration", unit="m/s^2"),
+    Param("max_angular_accel", 4.0, "most angular acceleration", unit="rad/s^2"),
     Param("rotate_in_place", 0.7, "heading error above which the base turns on the spot", unit="rad"),
     Param("goal_tolerance", 0.05, "position reached in the map frame (odometry drift adds to it)", unit="m"),
     Param("yaw_tolerance", 0.15, "final heading reached (when the goal has an orientation)", unit="rad"),
