@@ -115,6 +115,15 @@ def _nav():
             + under("exploration/", FRONTIER_SPEC + [VIEW_DISTANCE], ("robot_radius",)))
 
 
+def _vop():
+    from sos_py.vop.config import VOP_DIR
+    from sos_py.vop.train import TRAIN_SPEC
+    from sos_py.vop.viewpoints import CAMERA_FIELDS, VIEWPOINT_SPEC
+    return ([VOP_DIR] + [dataclasses.replace(p, name="train/" + p.name) for p in TRAIN_SPEC]
+            + [dataclasses.replace(p, name="viewpoints/" + p.name) for p in VIEWPOINT_SPEC
+               if p.name not in CAMERA_FIELDS])
+
+
 FILES = [
     ParamFile("mission.yaml", """\
 The search mission (sos_py.mission): executive node (private ~mission/ parameters), ./sos demo and
@@ -137,6 +146,12 @@ the navigator's private namespace and read by ./sos bench mapping. The robot rad
 limits come from catkin_ws_config/robot.yaml unless set here.
 Made from sos_py/nav/{navigator,planner,follower,frontier,explore}.py specs by ./sos params --write.""",
               _nav),
+    ParamFile("vop.yaml", """\
+Viewpoint planning (sos_py.vop): VOP training, CVOPs, viewpoints and approach trajectories.
+Papers: 000 sec. 3.5.2 / 3.6, 001 sec. III-D / III-F. Loaded by the viewpoint_planner node
+(private parameters ~vop/...) and by ./sos train vop / ./sos bench vop; the camera mount comes from
+catkin_ws_config/robot.yaml. Made from sos_py/vop/{config,train,viewpoints}.py specs by ./sos params --write.""",
+              _vop, root="vop"),
 ]
 
 

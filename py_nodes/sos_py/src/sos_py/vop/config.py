@@ -6,8 +6,11 @@ from pathlib import Path
 import yaml
 
 from ..common.config import data_path, load_yaml, package_config
+from ..common.params import Param
 from .viewpoints import ViewpointParams
 from .vop import VopError
+
+VOP_DIR = Param("dir", "py_nodes/sos_py/models/vop", "VOP files (<class>.json), workspace-relative or absolute")
 
 
 def vop_yaml(path: str | Path | None = None) -> dict:
@@ -36,4 +39,4 @@ def viewpoint_params(overrides: dict | None = None, path=None) -> ViewpointParam
 
 
 def vop_dir(path=None) -> Path:
-    return data_path(vop_yaml(path).get("dir", "py_nodes/sos_py/models/vop"))
+    return data_path(vop_yaml(path).get("dir", VOP_DIR.default))

@@ -24,6 +24,7 @@ import numpy as np
 
 from .. import __version__
 from ..common.executor import ExecutorError, Task, add_arguments, check_arguments, run_tasks
+from ..common.params import Param
 from . import backends
 from .vop import Vop, VopError, ring_best, vop_from_trials
 
@@ -36,6 +37,19 @@ def recognize_all(recognize: Recognize, views: list) -> list[bool]:
     if hasattr(recognize, "batch"):
         return [bool(x) for x in recognize.batch(views)]
     return [bool(recognize(v)) for v in views]
+
+
+# ./sos train vop's defaults (config/vop.yaml's vop/train is made from this list)
+TRAIN_SPEC = [
+    Param("angle_bin_deg", 10.0, "angle bin of the polar histogram (10-15)", 1.0, 90.0, unit="deg"),
+    Param("r_min", 0.75, "inner radius: closer, the object leaves the Kinect image", 0.0, None, unit="m"),
+    Param("r_step", 0.25, "ring width", 0.01, None, unit="m"),
+    Param("r_limit", 4.0, "farthest ring tried", 0.0, None, unit="m"),
+    Param("floor", 0.25, "outer radius: first ring whose best angle is below this", 0.0, 1.0),
+    Param("trials_per_cell", 8, "simulated views per angle x distance cell", 1, None),
+    Param("smooth", 0.5, "weight of the 8 neighbouring cells' trials in a cell's estimate", 0.0, None),
+]
+_TRAIN = {p.name: p.default for p in TRAIN_SPEC}
 
 
 def build_vop(object_class: str, render: Render, recognize: Recognize, *, angle_bin_deg: float = 10.0,
@@ -129,16 +143,16 @@ def _parser(cfg: dict) -> argparse.ArgumentParser:
                          "point-count recognizer; synthetic: ray-cast shapes + point-count recognizer")
     ap.add_argument("--out", default=None,
                     help="output folder (default: py_nodes/sos_py/models/vop for near, else out/vop_<backend>)")
-    ap.add_argument("--angle-bin", type=float, default=float(cfg.get("angle_bin_deg", 10.0)),
+    ap.add_argument("--angle-bin", type=float, default=float(cfg.get("angle_bin_deg", _TRAIN["angle_bin_deg"])),
                     help="angle bin, degrees (10-15)")
-    ap.add_argument("--r-min", type=float, default=float(cfg.get("r_min", 0.75)), help="inner radius, m")
-    ap.add_argument("--r-step", type=float, default=float(cfg.get("r_step", 0.25)), help="ring width, m")
-    ap.add_argument("--r-limit", type=float, default=float(cfg.get("r_limit", 4.0)),
+    ap.add_argument("--r-min", type=float, default=float(cfg.get("r_min", _TRAIN["r_min"])), help="inner radius, m")
+    ap.add_argument("--r-step", type=float, default=float(cfg.get("r_step", _TRAIN["r_step"])), help="ring width, m")
+    ap.add_argument("--r-limit", type=float, default=float(cfg.get("r_limit", _TRAIN["r_limit"])),
                     help="largest distance tried, m")
-    ap.add_argument("--floor", type=float, default=float(cfg.get("floor", 0.25)),
+    ap.add_argument("--floor", type=float, default=float(cfg.get("floor", _TRAIN["floor"])),
                     help="outer radius: where every angle falls below this")
-    ap.add_argument("--trials", type=int, default=int(cfg.get("trials_per_cell", 8)), help="views per cell")
-    ap.add_argument("--smooth", type=float, default=float(cfg.get("smooth", 0.5)),
+    ap.add_argument("--trials", type=int, default=int(cfg.get("trials_per_cell", _TRAIN["trials_per_cell"])), help="views per cell")
+    ap.add_argument("--smooth", type=float, default=float(cfg.get("smooth", _TRAIN["smooth"])),
                     help="weight of the 8 neighbouring cells' trials (0 = none)")
     ap.add_argument("--seed", type=int, default=0, help="class k of the list gets seed + k")
     ap.add_argument("--png", action="store_true", help="also draw each VOP as <class>.png")

@@ -31,6 +31,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..common.camera import PinholeCamera, kinect, optical_from_base
+from ..common.params import Param, params_dataclass
 from .cvop import Blob, OccupancyGrid, cvop, query_potentials
 from .vop import Vop, VopError
 
@@ -38,34 +39,40 @@ OCCUPIED_MIN = 50  # occupancy value from which a cell blocks the view (nav_msgs
 _NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
 
 
-@dataclass
-class ViewpointParams:
-    """Tunables; defaults match ``py_nodes/sos_py/config/vop.yaml``."""
+VIEWPOINT_SPEC = [
+    Param("ep_min", 0.45, "queries with lower EP are left out of the CVOP, S_q^v (001 III-A)", 0.0, 1.0),
+    Param("pose_mode", "expected", "'expected': VOP averaged over the yaw belief; 'mode': its argmax only"),
+    Param("position_sigma_m", 0.15, "least blob position uncertainty (per axis) the VOP is averaged over: far "
+          "blobs in missions lie a median 4 cm, RMS 21 cm from the object", 0.0, None, unit="m"),
+    Param("high_rel", 0.8, "high-potential cells are >= high_rel * max(CVOP) ... (> 0)", 0.0, 1.0),
+    Param("high_abs", 0.2, "... and >= high_abs", 0.0, 1.0),
+    Param("min_cluster_cells", 3, "smaller clusters are ignored", 0, None, unit="cells"),
+    Param("starts_per_cluster", 2, "start viewpoints sampled on each cluster's outer boundary", 1, None),
+    Param("start_separation_m", 0.3, "between start viewpoints of one cluster", 0.0, None, unit="m"),
+    Param("inflate_m", 0.25, "robot footprint kept clear of non-free cells (navigator: 0.177 + 0.05)", 0.0, None,
+          unit="m"),
+    Param("max_steps", 60, "longest approach trajectory", 0, None, unit="cells"),
+    Param("step_tolerance", 0.05, "a step may lose this much potential (empirical VOPs are noisy)", 0.0, 1.0),
+    Param("rb_frames", 4, "frames of eq. 6 along the approach (001 Fig. 7: 4 registered frames)", 1, None),
+    Param("rb_clip", 0.01, "per-frame probabilities clipped to [clip, 1-clip] so one frame cannot veto", 0.0, 0.5),
+    Param("image_margin_px", 20, "object centre kept this far inside the image", 0, None, unit="px"),
+    Param("object_height_m", 0.05, "the point kept in view is at half this height", 0.0, None, unit="m"),
+    Param("depth_min_m", 0.5, "Kinect gives no depth closer than this", 0.0, None, unit="m"),
+    Param("line_of_sight", True, "occupied cells (>= 50) between camera and object block the view"),
+    Param("los_ignore_m", 0.15, "... except this close to the object (it may be in the map)", 0.0, None, unit="m"),
+    Param("joint", True, "also find viewpoints that serve two blobs (000 Fig. 6)"),
+    Param("joint_rel", 0.7, "joint map threshold, fraction of each CVOP's maximum (> 0)", 0.0, 1.0),
+    Param("drop_unreachable", True, "drop viewpoints with no free path from the robot"),
+    Param("camera_height_m", 0.45, "optical centre above the floor (robot.yaml camera/mast_height)", unit="m"),
+    Param("camera_tilt_deg", 10.0, "camera pitch below horizontal (robot.yaml camera/tilt_deg)", unit="deg"),
+    Param("camera_x_offset_m", 0.05, "camera ahead of the base centre (robot.yaml camera/x_offset)", unit="m"),
+]
+CAMERA_FIELDS = ("camera_height_m", "camera_tilt_deg", "camera_x_offset_m")   # from robot.yaml, not vop.yaml
 
-    ep_min: float = 0.45            # queries with a lower EP are not in S_q^v (001 III-A)
-    pose_mode: str = "expected"     # 'expected' over the yaw belief, or 'mode' (its argmax)
-    position_sigma_m: float = 0.15  # m, least blob position uncertainty the VOP is averaged over
-    high_rel: float = 0.8           # high-potential cells: >= high_rel * max(CVOP) ...
-    high_abs: float = 0.2           # ... and >= high_abs
-    min_cluster_cells: int = 3
-    starts_per_cluster: int = 2
-    start_separation_m: float = 0.3
-    inflate_m: float = 0.2          # robot footprint radius kept clear of non-free cells
-    max_steps: int = 60
-    step_tolerance: float = 0.05    # a step may lose this much potential (empirical VOPs are noisy)
-    rb_frames: int = 4              # frames in eq. 6 (001 Fig. 7: 4 registered frames)
-    rb_clip: float = 0.01           # p(E|v) clipped to [clip, 1-clip] so one frame cannot veto
-    image_margin_px: int = 20       # object centre this far inside the image border
-    object_height_m: float = 0.05   # the point kept in view is at half this height
-    depth_min_m: float = 0.5        # Kinect: no depth closer than this
-    line_of_sight: bool = True      # occupied cells between camera and object block the view
-    los_ignore_m: float = 0.15      # ... except this close to the object (it may be in the map)
-    joint: bool = True              # look for viewpoints serving two blobs
-    joint_rel: float = 0.7          # joint map threshold (fraction of each CVOP's max)
-    drop_unreachable: bool = True   # drop viewpoints with no free path from the robot
-    camera_height_m: float = 0.45
-    camera_tilt_deg: float = 10.0
-    camera_x_offset_m: float = 0.05
+
+@params_dataclass(VIEWPOINT_SPEC, error=VopError, what="viewpoint parameter")
+class ViewpointParams:
+    """Viewpoint tunables: one field per ``VIEWPOINT_SPEC`` entry (config/vop.yaml is made from it)."""
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "ViewpointParams":
