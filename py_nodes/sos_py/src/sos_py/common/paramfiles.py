@@ -2,7 +2,8 @@
 
 Each parameter is declared once (``sos_py.common.params.Param``: name, default and so type, unit,
 range, doc). ``config/<file>.yaml`` (what the launch files load and ``--params`` overrides) and
-the lists between ``<!-- params NODE -->`` and ``<!-- /params -->`` in the README are written
+the lists between ``<!-- params NODE -->`` and ``<!-- /params -->`` in the READMEs (the
+workspace's and the modules') are written
 from the specs by ``./sos params --write``; ``./sos params`` (and a pytest) fails when a
 committed file differs from what the specs give, so a value is changed in one place.
 """
@@ -202,8 +203,10 @@ def targets(root: Path, readme: bool = True) -> list[tuple[Path, str]]:
     cfg = root / "py_nodes" / "sos_py" / "config"
     out = [(cfg / pf.name, render(pf)) for pf in FILES]
     if readme:
-        path = root / "README.md"
-        out.append((path, render_readme(path.read_text())))
+        for path in [root / "README.md"] + sorted((root / "py_nodes" / "sos_py" / "src" / "sos_py").glob("*/README.md")):
+            text = path.read_text()
+            if _MARKER.search(text):
+                out.append((path, render_readme(text)))
     return out
 
 
