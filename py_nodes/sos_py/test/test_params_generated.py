@@ -11,15 +11,19 @@ from sos_py.common.params import Param, ParamError, describe, params_dataclass
 from sos_py.common.paramfiles import FILES, NODES, ParamFile, render, render_readme, stale, values
 
 
+NO_NODES = importlib.util.find_spec("rospy") is None or importlib.util.find_spec("sos_msgs") is None
+
+
 @pytest.mark.parametrize("pf", FILES, ids=lambda pf: pf.name)
 def test_committed_yaml_is_what_the_spec_gives(pf):
+    if pf.node and NO_NODES:
+        pytest.skip("the node scripts need rospy and sos_msgs (source devel/setup.bash)")
     path = workspace_root() / "py_nodes" / "sos_py" / "config" / pf.name
     assert path.read_text() == render(pf), f"{pf.name} differs from its spec: run ./sos params --write"
     assert yaml.safe_load(path.read_text()) == values(pf)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("rospy") is None or importlib.util.find_spec("sos_msgs") is None,
-                    reason="the node scripts need rospy and sos_msgs (source devel/setup.bash)")
+@pytest.mark.skipif(NO_NODES, reason="the node scripts need rospy and sos_msgs (source devel/setup.bash)")
 def test_readme_parameter_lists_are_what_the_nodes_declare():
     text = (workspace_root() / "README.md").read_text()
     for node in NODES:

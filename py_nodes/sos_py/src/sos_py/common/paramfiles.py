@@ -33,6 +33,7 @@ class ParamFile:
     specs: Callable[[], list[Param]]           # lazy: imports the module that declares them
     root: str | None = None
     groups: Callable[[], dict[str, str]] = dict    # lazy: "group/sub" -> comment on its line
+    node: bool = False                             # the specs are a node script's (need rospy)
 
 
 def _comment(head: str, doc: str) -> list[str]:
@@ -153,6 +154,12 @@ Papers: 000 sec. 3.5.2 / 3.6, 001 sec. III-D / III-F. Loaded by the viewpoint_pl
 (private parameters ~vop/...) and by ./sos train vop / ./sos bench vop; the camera mount comes from
 catkin_ws_config/robot.yaml. Made from sos_py/vop/{config,train,viewpoints}.py specs by ./sos params --write.""",
               _vop, root="vop"),
+    ParamFile("pixel_to_ground.yaml", """\
+pixel_to_ground: where a clicked image pixel lies on the floor (pinhole model).
+Camera pose comes from catkin_ws_config/robot.yaml (camera/mast_height, camera/tilt_deg)
+unless tf gives it; these are the node's own values. Made from nodes/pixel_to_ground's PARAMS
+by ./sos params --write.""",
+              lambda: [p for p in node_spec("pixel_to_ground") if p.name == "frame_id"], node=True),
 ]
 
 
