@@ -74,7 +74,8 @@ class _P:
 
 
 @pytest.mark.parametrize("kw, message", [
-    ({"a_b": 2.5}, r"test parameter a/b = 2.5 is outside \[0.0, 2.0\]"),
+    ({"a_b": 2.5}, r"test parameter a/b = 2.5 is outside \[0, 2\] \(m, a length\)"),
+    ({"f": 0}, r"test parameter f = 0 is outside \[1, 9\]"),
     ({"f": 1.5}, "test parameter f must be a whole number"),
     ({"a_c": 1}, "test parameter a/c must be true or false"),
     ({"d": 3}, "test parameter d must be a string"),

@@ -24,7 +24,7 @@ class ParamError(ValueError):
 class Param:
     name: str                       # private name, e.g. "sensor_model/max_range"
     default: Any = _MISSING         # _MISSING = required
-    description: str = ""           # what it is, with units
+    description: str = ""           # what it is (its unit goes in ``unit``)
     lo: float | None = None         # inclusive range for numbers
     hi: float | None = None
     unit: str = ""                  # e.g. "m", "s", "rad/s", "px"; "" = none
@@ -60,8 +60,8 @@ class Param:
             if isinstance(value, float) and not math.isfinite(value):
                 raise ParamError(f"parameter ~{self.name} must be finite, got {value!r}")
             if (self.lo is not None and value < self.lo) or (self.hi is not None and value > self.hi):
-                raise ParamError(f"parameter ~{self.name} = {value} is outside [{self.lo}, {self.hi}]"
-                                 f" ({self.description})")
+                raise ParamError(f"parameter ~{self.name} = {value} is outside{_range(self.lo, self.hi)}"
+                                 f" ({', '.join(x for x in (self.unit, self.description) if x)})")
         elif kind is str and not isinstance(value, str):
             raise ParamError(f"parameter ~{self.name} must be a string, got {value!r}")
         elif kind in (list, tuple):
