@@ -29,8 +29,8 @@ floor:
     mode: photometric       # photometric = RMS normal flow of the pre-warped frame; grid = LK on a pixel grid
     grid_step_px: 4         # px, between grid points [2, 8]
     grid_window_px: 11      # px, LK window [7, 21]
-    grid_min_eig: 0.3       # min eigenvalue (cv2.cornerMinEigenVal, float image) to use a grid point [0.05,
-                            #   5]
+    grid_min_eig: 0.3       # min eigenvalue (cv2.cornerMinEigenVal, float image) to use a grid point
+                            #   [0.05, 5]
     quantile: 0.75          # quantile of a superpixel's point errors taken as its error [0.5, 0.95]
     blur_sigma_px: 1.0      # px, blur before the photometric residual [0, 3]
     grad_floor: 4.0         # grey levels/px added to the gradient (flat areas) [1, 10]

@@ -20,8 +20,8 @@ navigation:
                             #   clear of it this close, like move_base's default_tolerance (0: refuse)
   follow:
     lookahead: 0.35         # m, pure-pursuit look-ahead distance [0.1, 1]
-    max_linear: 0.4         # m/s, top speed (<= robot.max_linear_speed; below the Kobuki's 0.7 for a camera
-                            #   that must see)
+    max_linear: 0.4         # m/s, top speed
+                            #   (<= robot.max_linear_speed; below the Kobuki's 0.7 for a camera that must see)
     max_angular: 1.5        # rad/s, top turn rate (<= robot.max_angular_speed)
     max_linear_accel: 0.8   # m/s^2, most linear acceleration
     max_angular_accel: 4.0  # rad/s^2, most angular acceleration
@@ -32,7 +32,7 @@ navigation:
     k_angular: 2.0          # 1/s, heading gain when turning on the spot
 exploration:
   min_size: 8               # cells, smaller frontiers are ignored (noise) (>= 1)
-  blacklist_radius: 1.0     # m, skip frontier cells this close to a goal already tried (about what the camera
-                            #   sees of a frontier from view_distance)
+  blacklist_radius: 1.0     # m, skip frontier cells this close to a goal already tried
+                            #   (about what the camera sees of a frontier from view_distance)
   min_distance: 0.0         # m, skip frontiers closer than this
   view_distance: 1.0        # m, look at a frontier from this far (the camera is blind below ~0.65 m) [0, 5]

@@ -26,8 +26,8 @@ vop:
     max_steps: 60           # cells, longest approach trajectory (>= 0)
     step_tolerance: 0.05    # a step may lose this much potential (empirical VOPs are noisy) [0, 1]
     rb_frames: 4            # frames of eq. 6 along the approach (001 Fig. 7: 4 registered frames) (>= 1)
-    rb_clip: 0.01           # per-frame probabilities clipped to [clip, 1-clip] so one frame cannot veto [0,
-                            #   0.5]
+    rb_clip: 0.01           # per-frame probabilities clipped to [clip, 1-clip] so one frame cannot veto
+                            #   [0, 0.5]
     image_margin_px: 20     # px, object centre kept this far inside the image (>= 0)
     object_height_m: 0.05   # m, the point kept in view is at half this height (>= 0)
     depth_min_m: 0.5        # m, Kinect gives no depth closer than this (>= 0)

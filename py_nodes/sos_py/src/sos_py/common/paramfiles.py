@@ -41,7 +41,10 @@ def _comment(head: str, doc: str) -> list[str]:
     if not doc:
         return [head]
     col = max(COMMENT_COLUMN, len(head) + 1)
-    parts = textwrap.wrap(doc, max(30, WIDTH - col - 2))
+    i = doc.rfind(" [") if doc.endswith("]") else doc.rfind(" (") if doc.endswith(")") else -1
+    if i >= 0:      # a range stays on one line
+        doc = doc[:i + 1] + doc[i + 1:].replace(" ", "\0")
+    parts = [p.replace("\0", " ") for p in textwrap.wrap(doc, max(30, WIDTH - col - 2))]
     lines = [head.ljust(col) + "# " + parts[0]]
     lines += [" " * col + "#   " + p for p in parts[1:]]
     return lines
@@ -126,6 +129,19 @@ def _vop():
                if p.name not in CAMERA_FIELDS])
 
 
+SIM_FILE = ("rate", "lockstep", "real_time_factor", "lockstep_wait_for", "lockstep_timeout", "cmd_vel_timeout",
+            "publish_points", "ground_truth_segmentation", "noise_seed", "odom/", "frames/")
+SIM_GROUPS = {"odom": "odometry error (fixed biases and random walks); the Kobuki's heading is the gyro's",
+              "room": "rooms lit like rooms, with kinect.yaml realism on (sos_py/sim/lighting.py)",
+              "room/gloss": "lamps' highlights on the floor, by floor type: [strength, Blinn-Phong shininess]"}
+
+
+def _sim():
+    from sos_py.sim.lighting import ROOM_SPEC
+    node = [p for p in node_spec("simulator") if p.name in SIM_FILE or p.name.startswith(SIM_FILE[-2:])]
+    return node + [dataclasses.replace(p, name="room/" + p.name) for p in ROOM_SPEC]
+
+
 FILES = [
     ParamFile("mission.yaml", """\
 The search mission (sos_py.mission): executive node (private ~mission/ parameters), ./sos demo and
@@ -154,6 +170,13 @@ Papers: 000 sec. 3.5.2 / 3.6, 001 sec. III-D / III-F. Loaded by the viewpoint_pl
 (private parameters ~vop/...) and by ./sos train vop / ./sos bench vop; the camera mount comes from
 catkin_ws_config/robot.yaml. Made from sos_py/vop/{config,train,viewpoints}.py specs by ./sos params --write.""",
               _vop, root="vop"),
+    ParamFile("sim.yaml", """\
+simulator: PyBullet TurtleBot 2 + Kinect (sos_py/sim). Robot size, speed limits and the camera
+pose come from catkin_ws_config/robot.yaml, the Kinect model from kinect.yaml; these are the
+simulator's own values. Loaded into the node's private namespace by launch/sim.launch; room is
+read by sos_py/sim/lighting.py. Made from nodes/simulator's PARAMS and sim/lighting.py ROOM_SPEC
+by ./sos params --write.""",
+              _sim, node=True, groups=lambda: SIM_GROUPS),
     ParamFile("pixel_to_ground.yaml", """\
 pixel_to_ground: where a clicked image pixel lies on the floor (pinhole model).
 Camera pose comes from catkin_ws_config/robot.yaml (camera/mast_height, camera/tilt_deg)

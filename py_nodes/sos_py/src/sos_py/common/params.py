@@ -132,6 +132,8 @@ def _yaml_scalar(v) -> str:
     import yaml
     if v == "":
         return '""'
+    if isinstance(v, tuple):
+        v = list(v)
     return yaml.safe_dump(v, default_flow_style=True, width=10**6).strip().removesuffix("\n...").strip()
 
 

@@ -10,46 +10,57 @@ grid, they are smooth). Parameters: ``room`` in py_nodes/sos_py/config/sim.yaml.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import cv2
 import numpy as np
 
 from sos_py.common.camera import PinholeCamera
 from sos_py.common.config import ConfigError, package_config, read_yaml
+from sos_py.common.params import Param, params_dataclass
 
 LAMP_COLOUR = np.array([1.0, 0.95, 0.85], np.float32)   # warm white, RGB
 
 
-@dataclass(frozen=True)
+ROOM_SPEC = [
+    Param("lamp_spacing_m", 3.5, "ceiling lamps on a grid about this far apart (6 in a 12 x 7 m room)", 0.5, 20.0,
+          unit="m"),
+    Param("lamp_jitter", 0.25, "relative spread of the lamps' brightness", 0.0, 1.0),
+    Param("ambient", 0.45, "share of the floor's light that is indirect: no pools, contact shadows only", 0.0, 1.0),
+    Param("lamp_radius_m", 0.15, "a lamp's size: the penumbra of tall things' shadows (> 0)", 0.0, 2.0, unit="m"),
+    Param("shadow_strength", 0.7, "share of a lamp's light that an object's shadow takes away", 0.0, 1.0),
+    Param("peak", 1.2, "brightest floor point relative to the texture", 0.5, 1.27),
+    Param("gloss/wood", (0.25, 40.0), "varnished planks: broad, faint lamp reflections"),
+    Param("gloss/tiles", (0.45, 80.0), "glazed tiles: tighter, brighter ones"),
+    Param("gloss/carpet", (0.0, 1.0), "none"),
+]
+FLOOR_TYPES_GLOSS = ("wood", "tiles", "carpet")
+
+
+@params_dataclass(ROOM_SPEC, error=ConfigError, what="sim.yaml room parameter", frozen=True)
 class RoomLighting:
-    """sim.yaml ``room`` (units there; no defaults here: one source of the values)."""
-    lamp_spacing_m: float
-    lamp_jitter: float
-    ambient: float
-    lamp_radius_m: float
-    shadow_strength: float
-    peak: float
-    gloss: dict
+    """sim.yaml ``room``: one field per ``ROOM_SPEC`` entry (the file is made from it)."""
 
     def __post_init__(self):
-        ok = (0.5 <= self.lamp_spacing_m <= 20 and 0 <= self.lamp_jitter <= 1 and 0 <= self.ambient <= 1
-              and 0 < self.lamp_radius_m <= 2 and 0 <= self.shadow_strength <= 1 and 0.5 <= self.peak <= 1.27)
-        if not ok:
-            raise ConfigError(f"sim.yaml room: a value is out of range in {self}")
-        for k, v in self.gloss.items():
+        if self.lamp_radius_m <= 0:
+            raise ConfigError(f"sim.yaml room/lamp_radius_m must be > 0, got {self.lamp_radius_m}")
+        for k in FLOOR_TYPES_GLOSS:
+            v = tuple(float(x) for x in getattr(self, "gloss_" + k))
             if len(v) != 2 or not (0 <= v[0] <= 2 and v[1] >= 1):
-                raise ConfigError(f"sim.yaml room/gloss/{k} must be [strength 0-2, shininess >= 1], got {v}")
+                raise ConfigError(f"sim.yaml room/gloss/{k} must be [strength 0-2, shininess >= 1], got {list(v)}")
+            object.__setattr__(self, "gloss_" + k, v)
+
+    @property
+    def gloss(self) -> dict:
+        """floor type -> (strength, Blinn-Phong shininess) of the lamps' highlights."""
+        return {k: getattr(self, "gloss_" + k) for k in FLOOR_TYPES_GLOSS}
 
     @classmethod
-    def from_yaml(cls) -> "RoomLighting":
-        d = dict(read_yaml(package_config("sim.yaml")).get("room") or {})
-        if "gloss" in d:
-            d["gloss"] = {k: tuple(float(x) for x in v) for k, v in d["gloss"].items()}
-        try:
-            return cls(**d)
-        except TypeError as e:
-            raise ConfigError(f"sim.yaml room: {e}") from None
+    def from_yaml(cls, path=None) -> "RoomLighting":
+        d = dict(read_yaml(path or package_config("sim.yaml")).get("room") or {})
+        gloss = d.pop("gloss", None) or {}
+        if not isinstance(gloss, dict):
+            raise ConfigError(f"sim.yaml room/gloss must be a mapping of floor types, got {gloss!r}")
+        return cls.from_dict(d | {f"gloss/{k}": v for k, v in gloss.items()})
 
 
 def lamps(bounds, height: float, p: RoomLighting, seed: int) -> np.ndarray:
