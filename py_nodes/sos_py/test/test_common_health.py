@@ -1,5 +1,5 @@
 """Inputs checked before conversion (common.images), refusals counted per cause and said once
-(common.health.InputHealth), node restarts told apart (Restarts), goal queries against what the
+(common.health.NodeHealth), node restarts told apart (Restarts), goal queries against what the
 running stages know (mission.model.stage_gaps)."""
 from types import SimpleNamespace
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sos_py.common.camera import PinholeCamera
-from sos_py.common.health import ERROR, OK, WARN, InputHealth, Restarts
+from sos_py.common.health import ERROR, OK, WARN, NodeHealth, Restarts
 from sos_py.common.images import ImageError, check, depth_m, rgb8
 from sos_py.mission.model import stage_gaps
 
@@ -57,7 +57,7 @@ def test_good_images_convert():
 
 def test_a_cause_is_said_once_then_counted():
     t = [0.0]
-    h = InputHealth("floor_segmenter", summary_s=30.0, clock=lambda: t[0])
+    h = NodeHealth("floor_segmenter", summary_s=30.0, clock=lambda: t[0])
     first = h.bad("image", "encoding mono8", "image encoding 'mono8' is not a colour image")
     assert "mono8" in first and "once per cause" in first
     said = [h.bad("image", "encoding mono8", "x") for _ in range(299)]   # 10 s of a 30 Hz camera
@@ -93,3 +93,73 @@ def test_goal_queries_against_what_the_stages_know():
     gaps = stage_gaps(["mug", "tool_pack"], known)
     assert gaps == "far_guess does not know mug (it knows shampoo_bottle, cookie_pack, tool_pack)"
     assert "has not reported" in stage_gaps(["mug"], {"near_recognizer": None})
+
+
+def health(t, **kw):
+    return NodeHealth("node", clock=lambda: t[0], recent_s=10.0, rate_window_s=10.0, stale_s=5.0,
+                      tf_max_age_s=1.0, **kw)
+
+
+def test_rates_are_counts_over_the_window():
+    t = [0.0]
+    h = health(t)
+    for i in range(50):                 # 10 Hz for 5 s: the window is not full, the rate is per s so far
+        t[0] = 0.1 * (i + 1)
+        h.ok("image")
+    assert h.rate("image") == pytest.approx(10.0)
+    t[0] = 10.0                          # silent since 5 s: 50 messages in a 10 s window
+    assert h.rate("image") == pytest.approx(5.0)
+    t[0] = 15.2                          # all of them older than the window
+    assert h.rate("image") == 0.0
+    assert h.values()["rate image (Hz)"] == "0.00" and h.values()["accepted image"] == "50"
+
+
+def feed(h, t, topic, hz, until):
+    while t[0] + 1.0 / hz <= until + 1e-9:
+        t[0] += 1.0 / hz
+        h.ok(topic)
+
+
+# Each rule of NodeHealth.decide as a case: facts, then the level and words of its reason.
+@pytest.mark.parametrize("facts, level, words", [
+    (lambda h, t: feed(h, t, "image", 10, 12), OK, "120 message(s) accepted"),
+    # a required input that never came, and one that stopped
+    (lambda h, t: (h.expect("image"), t.__setitem__(0, 6.0)), WARN, "no image yet"),
+    (lambda h, t: (h.expect("image"), feed(h, t, "image", 10, 3), t.__setitem__(0, 9.0)), WARN, "no image for 6 s"),
+    (lambda h, t: (h.expect("image"), t.__setitem__(0, 4.0)), OK, ""),          # within stale_s of the start
+    # slower than its minimum, judged once a window has passed
+    (lambda h, t: (h.expect("image", 5.0), feed(h, t, "image", 2, 12)), WARN, "image at 2.00 Hz (< 5 Hz)"),
+    (lambda h, t: (h.expect("image", 5.0), feed(h, t, "image", 2, 8)), OK, ""),
+    (lambda h, t: (h.expect("image", 5.0), feed(h, t, "image", 10, 12)), OK, ""),
+    # tf: too old, failed lately, failed long ago
+    (lambda h, t: h.tf_seen("odom", "base", 2.5), WARN, "tf odom -> base 2.50 s old"),
+    (lambda h, t: h.tf_seen("odom", "base", 0.2), OK, ""),
+    (lambda h, t: h.tf_failed("odom", "base", "no frame base"), WARN, "no tf odom -> base: no frame base"),
+    (lambda h, t: (h.tf_failed("odom", "base", "x"), t.__setitem__(0, 11.0), h.tf_seen("odom", "base", 0.1)),
+     OK, ""),
+    # an error is WARN while recent; a standing problem is ERROR over everything
+    (lambda h, t: h.error("plan failed"), WARN, "plan failed"),
+    (lambda h, t: (h.error("plan failed"), t.__setitem__(0, 10.5)), OK, ""),
+    (lambda h, t: (h.tf_seen("odom", "base", 9.0), setattr(h, "problem", "no model")), ERROR, "no model"),
+    (lambda h, t: (h.bad("image", "encoding mono8", "grey"), h.tf_seen("o", "b", 9.0)), WARN, "refusing image: grey"),
+])
+def test_level_rules(facts, level, words):
+    t = [0.0]
+    h = health(t)
+    facts(h, t)
+    got, why, _ = h.status()
+    assert (got, words in why) == (level, True), why
+
+
+def test_values_name_the_model_the_tf_age_and_the_last_error():
+    t = [0.0]
+    h = health(t, host="robot-pc", pid=7)
+    h.model_loaded("far model (hsv)", "/models/far.npz")
+    h.tf_seen("odom", "base_footprint", 0.04)
+    h.tf_failed("map", "odom", "no frame map")
+    t[0] = 3.0
+    v = h.values()
+    assert v["model"] == "far model (hsv)" and v["model path"] == "/models/far.npz"
+    assert v["tf odom -> base_footprint age (s)"] == "0.040" and v["tf map -> odom age (s)"] == "failed"
+    assert v["last error"] == "tf map -> odom: no frame map" and v["last error age (s)"] == "3.0"
+    assert (v["host"], v["pid"]) == ("robot-pc", "7")

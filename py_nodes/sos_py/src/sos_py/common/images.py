@@ -1,7 +1,7 @@
 """sensor_msgs/Image buffers to numpy, checked before they are converted (ROS-free: any object
 with the Image fields will do). A bad image raises ``ImageError`` naming what is wrong, with a
 short ``cause`` (the same for every image wrong the same way), so a node can warn once per
-cause, count them and keep running (``common.health.InputHealth``).
+cause, count them and keep running (``common.health.NodeHealth``).
 
 ``check(msg, kind, camera)`` is the whole check (encoding, size against camera_info, step,
 buffer length) without converting anything; ``rgb8`` and ``depth_m`` check, then convert."""

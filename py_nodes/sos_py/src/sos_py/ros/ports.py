@@ -47,7 +47,8 @@ class RosPorts:
     def __init__(self, map_frame: str, base_frame: str, known: list[str], nav_timeout_s: float,
                  recognize_timeout_s: float, lockstep: bool = False, lockstep_timeout_s: float = 30.0,
                  view_every_m: float = 0.3, view_every_rad: float = 0.35, settle_s: float = 0.3,
-                 settle_timeout_s: float = 5.0):
+                 settle_timeout_s: float = 5.0, diag=None):
+        """``diag``: the node's ``ros.diagnostics.Diagnostics`` (inputs, tf, errors), or None."""
         self.map_frame, self.base_frame = map_frame, base_frame
         self.known = list(known)
         self.nav_timeout, self.rec_timeout = nav_timeout_s, recognize_timeout_s
@@ -55,6 +56,7 @@ class RosPorts:
         self.settle_s, self.settle_timeout = settle_s, settle_timeout_s
         self.view_gate = (view_every_m, view_every_rad)
         self.inputs = Inputs(INPUTS)
+        self.diag = diag
         self.lock = threading.Lock()
         self._tracks, self._far, self._pending, self._grid, self._truth = {}, {}, False, None, None
         self._odom_last, self.travelled, self._views, self._view_last = None, 0.0, [], None
@@ -81,18 +83,28 @@ class RosPorts:
         self._truth_sub = None
 
     # --------------------------------------------------------------- callbacks
+    def _saw(self, topic: str, stamp: float) -> None:
+        self.inputs.saw(topic, stamp)
+        if self.diag:
+            self.diag.ok(topic)
+
+    def _error(self, message: str) -> None:
+        rospy.logwarn("executive: %s", message)
+        if self.diag:
+            self.diag.error(message)
+
     def _on_dets(self, msg):
         with self.lock:
             for d in msg.objects:
                 self._tracks[int(d.id)] = track_of(d)
             self._pending = bool(msg.pending)
-        self.inputs.saw("detections", msg.header.stamp.to_sec())
+        self._saw("detections", msg.header.stamp.to_sec())
 
     def _on_beliefs(self, msg):
         with self.lock:
             for b in msg.beliefs:
                 self._far[int(b.object_id)] = far_summary_of(b)
-        self.inputs.saw("beliefs", msg.header.stamp.to_sec())
+        self._saw("beliefs", msg.header.stamp.to_sec())
 
     def _on_map(self, msg):
         if abs(yaw_of(msg.info.origin.orientation)) > 1e-3:
@@ -101,11 +113,12 @@ class RosPorts:
             g = Grid.from_flat(msg.data, msg.info.width, msg.info.height, decimal_of_f32(msg.info.resolution),
                                msg.info.origin.position.x, msg.info.origin.position.y)
         except ValueError as e:         # data shorter than width x height: the last good map stays
-            rospy.logwarn_throttle(30, "executive: map refused: %s", e)
+            if self.diag:
+                self.diag.refuse("map", "bad grid", f"executive: map refused: {e}")
             return
         with self.lock:
             self._grid = g
-        self.inputs.saw("map", msg.header.stamp.to_sec())
+        self._saw("map", msg.header.stamp.to_sec())
 
     def _on_odom(self, msg):
         p = msg.pose.pose.position
@@ -120,7 +133,7 @@ class RosPorts:
                     abs(math.remainder(yaw - last[2], 2 * math.pi)) >= self.view_gate[1]:
                 self._view_last = (p.x, p.y, yaw)
                 self._views.append((p.x, p.y, yaw))
-        self.inputs.saw("odom", msg.header.stamp.to_sec())
+        self._saw("odom", msg.header.stamp.to_sec())
 
     def _on_diagnostics(self, msg):
         for st in msg.status:
@@ -188,8 +201,12 @@ class RosPorts:
     def _pose_or_none(self, timeout_s: float = 0.2):
         try:
             t = lookup_at(self.tf, self.map_frame, self.base_frame, rospy.Time(0), timeout_s)
-        except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
+        except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException) as e:
+            if self.diag:
+                self.diag.tf_failed(self.map_frame, self.base_frame, e)
             return None
+        if self.diag:
+            self.diag.tf(self.map_frame, self.base_frame, t)
         tr = t.transform
         return (tr.translation.x, tr.translation.y, yaw_of(tr.rotation))
 
@@ -266,10 +283,10 @@ class RosPorts:
             rospy.wait_for_service("near_recognizer/capture", timeout=min(2.0, self.rec_timeout))
             res = rospy.ServiceProxy("near_recognizer/capture", Trigger)()
         except (rospy.ROSException, rospy.ServiceException) as e:
-            rospy.logwarn("executive: no approach frame captured: %s", e)
+            self._error(f"no approach frame captured: {e}")
             return
         if not res.success:
-            rospy.logwarn("executive: %s", res.message)
+            self._error(res.message)
 
     def recognize(self, object_id, xy, queries) -> Recognition:
         req = RecognizeRequest()
@@ -284,6 +301,7 @@ class RosPorts:
             rospy.wait_for_service("recognize", timeout=self.rec_timeout)
             res = rospy.ServiceProxy("recognize", Recognize)(req).result
         except (rospy.ROSException, rospy.ServiceException) as e:
+            self._error(f"recognize service: {e}")
             return Recognition(None, 0.0, message=f"recognize service: {e}", failed=True, status=ERROR)
         res.object_id, res.header.stamp = max(0, int(object_id)), rospy.Time.now()
         self.recognitions.publish(res)
