@@ -11,8 +11,9 @@ add_compile_options(-Wall -Wextra)
 # One dependency list, reused by find_package and catkin_package.
 # nav_msgs and std_srvs are used by the map part (cmake/map.cmake).
 # roslib: the tools find the package's config the ROS way (ros::package::getPath).
+# diagnostic_msgs: every node's health on /diagnostics (sos_diagnostics).
 set(PKG_DEPS roscpp roslib sensor_msgs geometry_msgs visualization_msgs nav_msgs std_srvs
-  pcl_conversions tf2_ros tf2_eigen sos_msgs)
+  pcl_conversions tf2_ros tf2_eigen sos_msgs diagnostic_msgs)
 find_package(catkin REQUIRED COMPONENTS ${PKG_DEPS})
 find_package(PCL REQUIRED COMPONENTS common io filters kdtree search sample_consensus
   segmentation features keypoints registration)
@@ -22,7 +23,7 @@ find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sos_near sos_near_ros sos_params
+  LIBRARIES sos_near sos_near_ros sos_params sos_diagnostics
   CATKIN_DEPENDS ${PKG_DEPS}
   DEPENDS PCL
 )
@@ -57,9 +58,15 @@ set_source_files_properties(src/near/registration.cpp PROPERTIES COMPILE_OPTIONS
 add_library(sos_params src/common/yaml_params.cpp)
 target_link_libraries(sos_params ${OpenCV_LIBS} ${catkin_LIBRARIES})
 
+# Every node's health on /diagnostics: the ROS-free rules (health.cpp) and their publisher.
+add_library(sos_diagnostics src/common/health.cpp src/common/diagnostics.cpp)
+target_link_libraries(sos_diagnostics ${catkin_LIBRARIES})
+add_dependencies(sos_diagnostics ${catkin_EXPORTED_TARGETS})
+set_target_properties(sos_diagnostics PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # The node class lives in a library so that the node, tests and a nodelet could share it.
 add_library(sos_near_ros src/near_recognizer_node.cpp)
-target_link_libraries(sos_near_ros sos_near ${catkin_LIBRARIES})
+target_link_libraries(sos_near_ros sos_near sos_diagnostics ${catkin_LIBRARIES})
 add_dependencies(sos_near_ros ${catkin_EXPORTED_TARGETS})
 
 add_executable(near_recognizer nodes/near_recognizer.cpp)
@@ -92,11 +99,16 @@ if(CATKIN_ENABLE_TESTING)
       SOS_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data"
       SOS_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
   endif()
+  # The level rules of sos_diagnostics (the same cases as sos_py's test_common_health.py).
+  catkin_add_gtest(test_health test/test_health.cpp)
+  if(TARGET test_health)
+    target_link_libraries(test_health sos_diagnostics)
+  endif()
   find_package(rostest REQUIRED)
   add_rostest(test/near_recognizer.test DEPENDENCIES near_recognizer)
 endif()
 
-install(TARGETS sos_near sos_near_ros sos_params
+install(TARGETS sos_near sos_near_ros sos_params sos_diagnostics
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})

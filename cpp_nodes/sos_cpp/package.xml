@@ -21,6 +21,7 @@
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
   <depend>sos_msgs</depend>
+  <depend>diagnostic_msgs</depend>
   <depend>libpcl-all-dev</depend>
   <depend>libopencv-dev</depend>
   <depend>eigen</depend>

@@ -46,9 +46,10 @@ bool hasXyz(const sensor_msgs::PointCloud2& c, std::string* why) {
 }  // namespace
 
 OctomapMapperNode::OctomapMapperNode(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diag_(nh) {
   readParameters();
   map_.reset(new map::Mapper(params_));
+  diag_.expect("cloud_in");
   map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   marker_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("occupied_cells", 1, true);
   cloud_sub_ = nh_.subscribe("cloud_in", 2, &OctomapMapperNode::cloudCallback, this);
@@ -87,12 +88,17 @@ bool OctomapMapperNode::processCloud(const sensor_msgs::PointCloud2& cloud, std:
   const std::string* looking = &cloud.header.frame_id;
   try {
     const ros::Time& at = cloud.header.stamp;
-    sensor = tf2::transformToEigen(sos::lookupAt(tf_buffer_, frame_id_, cloud.header.frame_id, at, tf_timeout_));
+    const auto ts = sos::lookupAt(tf_buffer_, frame_id_, cloud.header.frame_id, at, tf_timeout_);
+    diag_.tf(frame_id_, cloud.header.frame_id, ts);
+    sensor = tf2::transformToEigen(ts);
     looking = &base_frame_;
     if (!base_frame_.empty()) {
-      base = tf2::transformToEigen(sos::lookupAt(tf_buffer_, frame_id_, base_frame_, at, tf_timeout_));
+      const auto tb = sos::lookupAt(tf_buffer_, frame_id_, base_frame_, at, tf_timeout_);
+      diag_.tf(frame_id_, base_frame_, tb);
+      base = tf2::transformToEigen(tb);
     }
   } catch (const tf2::TransformException& e) {
+    diag_.tfFailed(frame_id_, *looking, e.what());
     char within[32];
     std::snprintf(within, sizeof within, "%.2f", tf_timeout_);
     *message = std::string(looking == &base_frame_ ? "no transform from base frame '"
@@ -132,15 +138,19 @@ void OctomapMapperNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& ms
   bool inserted = false;
   const bool processed = processCloud(*msg, &why, &inserted);
   const bool no_tf = !processed && why.rfind("no transform", 0) == 0;
-  if (!processed) {
-    // Throttled per kind of problem, so that one bad input does not hide another.
-    const std::string kind = why.substr(0, why.find(' ', why.find(' ') + 1));
+  if (processed) {
+    diag_.ok("cloud_in");
+  } else if (no_tf) {
+    // Throttled: the mount's tf is often missing for the first clouds (diagnostics has it too).
     const ros::WallTime now = ros::WallTime::now();
-    auto it = last_warning_.find(kind);
-    if (it == last_warning_.end() || (now - it->second).toSec() > 5.0) {
-      ROS_WARN("octomap_mapper: %s%s", inserted ? "" : "cloud skipped: ", why.c_str());
-      last_warning_[kind] = now;
+    if (last_tf_warning_.isZero() || (now - last_tf_warning_).toSec() > 5.0) {
+      ROS_WARN("octomap_mapper: cloud skipped: %s", why.c_str());
+      last_tf_warning_ = now;
     }
+  } else {
+    // Said once per kind of problem (then counted), so that one bad input does not hide another.
+    diag_.refuse("cloud_in", why.substr(0, why.find(' ', why.find(' ') + 1)),
+                 (inserted ? "" : "cloud skipped: ") + why);
   }
   if (publish_every_cloud_) {
     // One map per cloud, stamped with it, for a strict lockstep: a cloud the gate kept out (or

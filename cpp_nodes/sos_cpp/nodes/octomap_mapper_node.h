@@ -3,7 +3,6 @@
 // occupied-voxel markers, serves reset and save.
 #pragma once
 
-#include <map>
 #include <memory>
 #include <string>
 
@@ -15,6 +14,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include "sos_cpp/diagnostics.h"
 #include "sos_cpp/map/mapper.h"
 
 namespace sos_cpp {
@@ -44,12 +44,13 @@ class OctomapMapperNode {
   std::unique_ptr<map::Mapper> map_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
+  sos::Diagnostics diag_;
   ros::Subscriber cloud_sub_;
   ros::Publisher map_pub_, marker_pub_;
   ros::ServiceServer reset_srv_, save_srv_;
   ros::Time last_publish_;
   nav_msgs::OccupancyGrid grid_;  // the last projection published (republished when unchanged)
-  std::map<std::string, ros::WallTime> last_warning_;
+  ros::WallTime last_tf_warning_;
 };
 
 }  // namespace sos_cpp

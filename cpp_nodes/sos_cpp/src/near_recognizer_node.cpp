@@ -73,7 +73,7 @@ NearNodeParams readNearNodeParams(const ParamReader& r) {
 }
 
 NearRecognizerNode::NearRecognizerNode(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diag_(nh) {
   params_ = readNearNodeParams(RosParams(pnh_));
   if (params_.model_dir.empty()) {
     model_problem_ = "no model: set ~model_dir to a directory made by ./sos train near";
@@ -82,6 +82,7 @@ NearRecognizerNode::NearRecognizerNode(ros::NodeHandle nh, ros::NodeHandle pnh)
       pipeline_.reset(new near::NearPipeline(params_.pipeline, near::Recognizer::load(params_.model_dir)));
       ROS_INFO("near_recognizer: model %s with %zu classes, ROI %.2f m", params_.model_dir.c_str(),
                pipeline_->classes().size(), params_.pipeline.roi_radius);
+      diag_.model("BoW + SVM, " + std::to_string(pipeline_->classes().size()) + " classes", params_.model_dir);
     } catch (const near::ModelError& e) {
       model_problem_ = "cannot load the model in " + params_.model_dir + ": " + e.what();
     }
@@ -90,7 +91,11 @@ NearRecognizerNode::NearRecognizerNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   // ~model_problem saying why when there is no model).
   pnh_.setParam("classes", pipeline_ ? pipeline_->classes() : std::vector<std::string>());
   pnh_.setParam("model_problem", model_problem_);
-  if (!model_problem_.empty()) ROS_ERROR("near_recognizer: %s", model_problem_.c_str());
+  if (!model_problem_.empty()) {
+    ROS_ERROR("near_recognizer: %s", model_problem_.c_str());
+    diag_.setProblem(model_problem_);
+  }
+  diag_.expect("cloud");
   cloud_sub_ = nh_.subscribe("camera/depth_registered/points", 2,
                              &NearRecognizerNode::cloudCallback, this);
   clusters_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("near/clusters", 1, true);
@@ -110,22 +115,30 @@ NearRecognizerNode::StoredFrame NearRecognizerNode::store(const sensor_msgs::Poi
   }
   if (msg->width * msg->height == 0) {
     f.problem = "the latest cloud is empty";
+    f.cause = "empty";
   } else if (!has_xyz) {
     f.problem = "the latest cloud has no x y z fields";
+    f.cause = "no xyz";
   } else if (!has_rgb) {
     f.problem = "the latest cloud has no colour (rgb field); recognition needs RGB-D";
+    f.cause = "no rgb";
   } else if (msg->data.size() < static_cast<size_t>(msg->row_step) * msg->height) {
     f.problem = "the latest cloud is truncated (data shorter than row_step x height)";
+    f.cause = "truncated";
   } else if (!params_.expected_frame.empty() && f.frame_id != params_.expected_frame) {
     f.problem = "the latest cloud is in frame '" + f.frame_id + "', expected '" +
                 params_.expected_frame + "'";
+    f.cause = "frame";
   } else {
     try {
-      f.pose = poseOf(lookupAt(tf_buffer_, params_.fixed_frame, f.frame_id, f.stamp, 0.1));
+      const auto t = lookupAt(tf_buffer_, params_.fixed_frame, f.frame_id, f.stamp, 0.1);
+      diag_.tf(params_.fixed_frame, f.frame_id, t);
+      f.pose = poseOf(t);
       f.msg = msg;
     } catch (const tf2::TransformException& e) {
       f.problem = "the latest cloud's frame '" + f.frame_id + "' has no transform to '" +
                   params_.fixed_frame + "': " + e.what();
+      diag_.tfFailed(params_.fixed_frame, f.frame_id, e.what());
     }
   }
   return f;
@@ -133,6 +146,11 @@ NearRecognizerNode::StoredFrame NearRecognizerNode::store(const sensor_msgs::Poi
 
 void NearRecognizerNode::cloudCallback(const sensor_msgs::PointCloud2ConstPtr& msg) {
   StoredFrame f = store(msg);
+  if (f.msg) {
+    diag_.ok("cloud");
+  } else if (!f.cause.empty()) {  // a failed tf lookup is reported by store()
+    diag_.refuse("cloud", f.cause, f.problem);
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     // A camera that has not moved adds no view: the newest replaces the last one kept, so the
@@ -187,6 +205,7 @@ bool NearRecognizerNode::capture(std_srvs::Trigger::Request&, std_srvs::Trigger:
     res.success = false;
     res.message = "nothing captured: " + r.message;
     ROS_WARN("near_recognizer: %s", res.message.c_str());
+    diag_.error(res.message);
   }
   return true;
 }
@@ -204,6 +223,7 @@ bool NearRecognizerNode::recognize(sos_msgs::Recognize::Request& req,
     res.result.status = r.status;
     res.result.error = r.message;
     ROS_WARN("near_recognizer: %s: %s", r.status.c_str(), r.message.c_str());
+    diag_.error(r.status + ": " + r.message);
   }
   return true;
 }
@@ -214,6 +234,7 @@ Eigen::Vector3d NearRecognizerNode::targetInFixedFrame(const geometry_msgs::Poin
     // Time 0: the latest transform; a target is a place, not a moment.
     auto t = tf_buffer_.lookupTransform(params_.fixed_frame, target.header.frame_id, ros::Time(0),
                                         ros::Duration(0.2));
+    diag_.tf(params_.fixed_frame, target.header.frame_id, t);
     return tf2::transformToEigen(t) * Eigen::Vector3d(target.point.x, target.point.y, target.point.z);
   } catch (const tf2::TransformException& e) {
     throw Refusal{Msg::STATUS_ERROR, "cannot express the target (frame '" + target.header.frame_id +

@@ -3,6 +3,7 @@
 // entry point and parameters as sos_near_classify, the lockstep missions' recognizer).
 #pragma once
 
+#include "sos_cpp/diagnostics.h"
 #include "sos_cpp/near/pipeline.h"
 
 #include <ros/ros.h>
@@ -48,6 +49,7 @@ class NearRecognizerNode {
     ros::Time stamp;
     std::string frame_id;
     std::string problem;                   // bad input: empty, colourless, no transform, ...
+    std::string cause;                     // the problem's kind, for diagnostics' counts
   };
   // Bad input to a request: the status and sentence of the answer.
   struct Refusal {
@@ -72,6 +74,7 @@ class NearRecognizerNode {
   NearNodeParams params_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
+  Diagnostics diag_;
   ros::Subscriber cloud_sub_;
   ros::Publisher clusters_pub_, object_pub_;
   ros::ServiceServer service_, capture_service_;
