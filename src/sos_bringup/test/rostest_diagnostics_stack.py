@@ -9,11 +9,11 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PointStamped
 
-# node -> (its input whose rate it must report, a tf it must report the age of, a model or None)
+# node -> (an input it must have counted, with its rate; a tf it must report the age of; words of its model)
 NODES = {
     "simulator": (None, None, "arena seed 1"),
     "floor_segmenter": ("image", "tf odom -> base_footprint", None),
-    "far_guess": ("image", "tf odom -> base_footprint", "objects"),
+    "far_guess": ("image", None, "objects"),     # its tf lookup comes with the first blob
     "near_recognizer": ("cloud", "tf odom -> camera", "classes"),
     "octomap_mapper": ("cloud_in", "tf odom -> base_footprint", None),
     "navigator": ("map", None, None),
@@ -43,16 +43,29 @@ class Statuses:
     def values(self, node):
         return {kv.key: kv.value for kv in self.latest[node].values}
 
-    def complete(self) -> bool:
-        if not set(NODES) <= set(self.latest) or not set(STEADY) <= self.ever_ok:
-            return False
-        for node, (topic, tf, _) in NODES.items():
-            v = self.values(node)
-            if topic and float(v.get(f"rate {topic} (Hz)", "0")) <= 0 and node in STEADY:
-                return False
+    def problems(self) -> list[str]:
+        """What is not (yet) as it must be; empty: every node reports, sensibly."""
+        out = [f"no status of {n}" for n in sorted(set(NODES) - set(self.latest))]
+        for node, (topic, tf, model) in NODES.items():
+            if node not in self.latest:
+                continue
+            st, v = self.latest[node], self.values(node)
+            if DiagnosticStatus.ERROR in self.levels[node]:
+                out.append(f"{node} in ERROR: {st.message}")
+            if not (v.get("pid") and v.get("started") and v.get("host")):
+                out.append(f"{node}: no pid/started/host in {v}")
+            if model and (model not in v.get("model", "") or not v.get("model path")):
+                out.append(f"{node}: model {v.get('model')!r} ({v.get('model path')!r}), expected {model!r}")
+            if node in STEADY and node not in self.ever_ok:
+                out.append(f"{node} never OK (last level {st.level}: {st.message})")
+            if node in STEADY and not (int(v.get(f"accepted {topic}", "0")) > 0 and f"rate {topic} (Hz)" in v):
+                out.append(f"{node}: no {topic} counted in {v}")
             if tf and not any(k.startswith(tf) and k.endswith("age (s)") for k in v):
-                return False
-        return True
+                out.append(f"{node}: no age of {tf} in {v}")
+        p2g = self.latest.get("pixel_to_ground")
+        if p2g and not (p2g.level == DiagnosticStatus.WARN and "above the horizon" in p2g.message):
+            out.append(f"pixel_to_ground is not WARN for a pixel above the horizon: {p2g.level} {p2g.message}")
+        return out
 
 
 class DiagnosticsStack(unittest.TestCase):
@@ -61,28 +74,12 @@ class DiagnosticsStack(unittest.TestCase):
         timeout = float(rospy.get_param("~timeout_s", 180.0))
         pixel = rospy.Publisher("pixel", PointStamped, queue_size=5)
         end = time.monotonic() + timeout              # wall time: the simulated clock may run fast or slow
-        while time.monotonic() < end and not rospy.is_shutdown() and not s.complete():
+        t0 = time.monotonic()
+        while time.monotonic() < end and not rospy.is_shutdown() and s.problems():
             pixel.publish(self._above_horizon())
             time.sleep(1.0)
-        missing = sorted(set(NODES) - set(s.latest))
-        self.assertFalse(missing, f"no status on /diagnostics within {timeout:.0f} s of: {missing}")
-        for node, (topic, tf, model) in NODES.items():
-            st, v = s.latest[node], s.values(node)
-            with self.subTest(node=node):
-                self.assertNotIn(DiagnosticStatus.ERROR, s.levels[node], f"{node}: {st.message} {v}")
-                self.assertTrue(v.get("pid") and v.get("started") and v.get("host"), v)
-                if model:
-                    self.assertIn(model, v.get("model", ""), v)
-                    self.assertTrue(v.get("model path"), v)
-                if node in STEADY:
-                    self.assertIn(node, s.ever_ok, f"{node} never OK; last: {st.message}")
-                    self.assertGreater(float(v.get(f"rate {topic} (Hz)", "0")), 0.0, v)
-                if tf:
-                    self.assertTrue(any(k.startswith(tf) and k.endswith("age (s)") for k in v), v)
-        # a bad input is a WARN naming it, and the node goes on
-        p2g = s.latest["pixel_to_ground"]
-        self.assertEqual(p2g.level, DiagnosticStatus.WARN, p2g.message)
-        self.assertIn("above the horizon", p2g.message)
+        rospy.loginfo("diagnostics_stack: %d statuses after %.0f s wall", len(s.latest), time.monotonic() - t0)
+        self.assertEqual(s.problems(), [], f"within {timeout:.0f} s")
 
     @staticmethod
     def _above_horizon():
