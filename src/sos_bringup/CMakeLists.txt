@@ -19,6 +19,8 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 install(DIRECTORY launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# the env-loader of the machine for the heavy nodes (search.launch heavy_address:=...)
+install(DIRECTORY env DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} USE_SOURCE_PERMISSIONS)
 # config/ is a link to the workspace's catkin_ws_config/ (robot.yaml, kinect.yaml): install the
 # files it points to, not the link, which would dangle in the install space.
 file(GLOB SOS_BRINGUP_CONFIG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} config/*.yaml)

@@ -6,7 +6,8 @@
   <arg name="frame_id" default="odom" doc="map frame (odom: no localization on the robot or in the simulator)"/>
   <arg name="publish_period" default="0.5" doc="s between grid publications after inserted clouds (0: after every inserted cloud)"/>
   <arg name="lockstep" default="false" doc="strict lockstep: a grid for every cloud, stamped with it"/>
-  <node pkg="sos_cpp" type="octomap_mapper" name="octomap_mapper" output="screen">
+  <arg name="machine" default="" doc="the machine tag to run on (search.launch heavy_address:=...; empty: this one)"/>
+  <node pkg="sos_cpp" type="octomap_mapper" name="octomap_mapper" output="screen" machine="$(arg machine)">
     <rosparam command="load" file="$(find sos_cpp)/config/octomap_mapper.yaml"/>
     <param name="frame_id" value="$(arg frame_id)"/>
     <param name="publish_period" value="$(arg publish_period)" unless="$(arg lockstep)"/>

@@ -14,6 +14,8 @@
   <arg name="far_model" default="" doc="empty: the catalogue's, else the built-in one"/>
   <arg name="near_model" default="" doc="empty: the catalogue's, else the built-in one"/>
   <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="far_guess scores these and every enrolled object"/>
+  <arg name="heavy_address" default="" doc="a workstation for near_recognizer, octomap_mapper, far_guess (README: Heavy nodes on another machine)"/>
+  <arg name="heavy_user" default="$(optenv USER)"/>
 
   <param name="/use_sim_time" value="false"/>
   <group if="$(arg drivers)">
@@ -35,5 +37,7 @@
     <arg name="far_model" value="$(arg far_model)"/>
     <arg name="near_model" value="$(arg near_model)"/>
     <arg name="queries" value="$(arg queries)"/>
+    <arg name="heavy_address" value="$(arg heavy_address)"/>
+    <arg name="heavy_user" value="$(arg heavy_user)"/>
   </include>
 </launch>

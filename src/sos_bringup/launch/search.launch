@@ -26,6 +26,16 @@
   <arg name="far_model" default="" doc="far model (.npz); empty: the catalogue's, else far.yaml's"/>
   <arg name="near_model" default="" doc="near recognizer model folder (BoW + SVM); empty: the catalogue's, else $(find sos_cpp)/models/near_library"/>
 
+  <!-- The heavy nodes (near_recognizer, octomap_mapper, far_guess) on another machine (README
+       "Heavy nodes on another machine"): roslaunch starts them there over ssh through the
+       env-loader; an address of this machine (localhost) runs them here, without ssh. -->
+  <arg name="heavy_address" default="" doc="address of the machine for near_recognizer, octomap_mapper and far_guess (empty: this one)"/>
+  <arg name="heavy_user" default="$(optenv USER)" doc="ssh user on that machine"/>
+  <arg name="heavy_env_loader" default="$(find sos_bringup)/env/remote_env.sh" doc="env-loader script on that machine (the same path there)"/>
+  <arg name="heavy" value="$(eval 'heavy' if heavy_address else '')"/>
+  <machine if="$(eval heavy_address != '')" name="heavy" address="$(arg heavy_address)" user="$(arg heavy_user)"
+           env-loader="$(arg heavy_env_loader)" timeout="30"/>
+
   <!-- every node (far_guess, executive) reads the same catalogue: objects, models, VOPs -->
   <env name="SOS_CATALOGUE" value="$(arg catalogue)"/>
 
@@ -50,7 +60,7 @@
     <remap from="floor_objects" to="detections"/>
   </node>
 
-  <node pkg="sos_py" type="far_guess" name="far_guess" output="screen" respawn="true">
+  <node pkg="sos_py" type="far_guess" name="far_guess" output="screen" respawn="true" machine="$(arg heavy)">
     <rosparam command="load" file="$(find sos_py)/config/far.yaml"/>
     <param name="queries" value="$(arg queries)"/>
     <param name="model" value="$(arg far_model)"/>
@@ -59,7 +69,8 @@
     <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
   </node>
 
-  <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true">
+  <node pkg="sos_cpp" type="near_recognizer" name="near_recognizer" output="screen" respawn="true"
+        machine="$(arg heavy)">
     <!-- the parameters sos_near_classify (the lockstep missions' recognizer) reads too -->
     <rosparam command="load" file="$(find sos_cpp)/config/near_recognizer.yaml"/>
     <param if="$(eval near_model != '')" name="model_dir" value="$(arg near_model)"/>
@@ -72,6 +83,7 @@
     <arg name="cloud" value="$(arg camera)/depth_registered/points"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="machine" value="$(arg heavy)"/>
   </include>
   <include file="$(find sos_bringup)/launch/navigation.launch">
     <arg name="global_frame" value="$(arg map_frame)"/>
