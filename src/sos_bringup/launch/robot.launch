@@ -16,6 +16,8 @@
   <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="far_guess scores these and every enrolled object"/>
   <arg name="heavy_address" default="" doc="a workstation for near_recognizer, octomap_mapper, far_guess (README: Heavy nodes on another machine)"/>
   <arg name="heavy_user" default="$(optenv USER)"/>
+  <arg name="map_frame" default="odom" doc="global frame (map: REP-105, with a localization node or static_map_tf)"/>
+  <arg name="static_map_tf" default="true" doc="identity map -> odom; false when amcl (or another localization node) publishes it"/>
 
   <param name="/use_sim_time" value="false"/>
   <group if="$(arg drivers)">
@@ -39,5 +41,7 @@
     <arg name="queries" value="$(arg queries)"/>
     <arg name="heavy_address" value="$(arg heavy_address)"/>
     <arg name="heavy_user" value="$(arg heavy_user)"/>
+    <arg name="map_frame" value="$(arg map_frame)"/>
+    <arg name="static_map_tf" value="$(arg static_map_tf)"/>
   </include>
 </launch>

@@ -16,7 +16,8 @@
   <arg name="gui" default="false" doc="rviz with rviz/mission.rviz"/>
   <arg name="record" default="false" doc="record the mission (record.launch) to bag:=..."/>
   <arg name="bag" default="$(env HOME)/sos_mission.bag"/>
-  <arg name="map_frame" default="odom"/>
+  <arg name="map_frame" default="odom" doc="global frame of the detections, map, plans, goals and finds; map: REP-105's (every node reads it once)"/>
+  <arg name="static_map_tf" default="true" doc="an identity map -> odom (simulation, or a robot without localization); false when a localization node (amcl, slam_toolbox ...) publishes map -> odom"/>
   <arg name="cmd_vel" default="cmd_vel" doc="robot: mobile_base/commands/velocity"/>
   <arg name="camera" default="camera" doc="camera namespace (Kinect driver or simulator)"/>
   <!-- Models: what ./sos demo runs (sos_py.mission.models.resolve_far/near): the catalogue's when
@@ -36,6 +37,14 @@
   <machine if="$(eval heavy_address != '')" name="heavy" address="$(arg heavy_address)" user="$(arg heavy_user)"
            env-loader="$(arg heavy_env_loader)" timeout="30"/>
 
+  <!-- REP-105: map -> odom. Identity here (Debian has no static_transform_publisher: a
+       robot_state_publisher of urdf/map_odom.urdf's fixed joint); on the robot a localization
+       node publishes it instead (static_map_tf:=false). -->
+  <group if="$(arg static_map_tf)" ns="map_odom">
+    <param name="robot_description" textfile="$(find sos_bringup)/urdf/map_odom.urdf"/>
+    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  </group>
+
   <!-- every node (far_guess, executive) reads the same catalogue: objects, models, VOPs -->
   <env name="SOS_CATALOGUE" value="$(arg catalogue)"/>
 
@@ -54,6 +63,7 @@
 
   <node pkg="sos_py" type="floor_segmenter" name="floor_segmenter" output="screen" respawn="true">
     <param if="$(arg lockstep)" name="first_id" value="1"/>
+    <param name="frames/odom" value="$(arg map_frame)"/>
     <remap from="image" to="$(arg camera)/rgb/image_raw"/>
     <remap from="camera_info" to="$(arg camera)/rgb/camera_info"/>
     <remap from="depth" to="$(arg camera)/depth_registered/image_raw"/>
@@ -76,6 +86,7 @@
     <param if="$(eval near_model != '')" name="model_dir" value="$(arg near_model)"/>
     <param unless="$(eval near_model != '')" name="model_dir"
            command="python3 -m sos_py.catalogue --path near --catalogue '$(arg catalogue)'"/>
+    <param name="fixed_frame" value="$(arg map_frame)"/>
     <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
   </node>
 
