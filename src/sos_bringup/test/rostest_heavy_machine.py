@@ -15,7 +15,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import OccupancyGrid, Odometry
 
 from sos_msgs.msg import ExistenceBeliefArray, FloorObjectArray, RecognitionResult
 from sos_msgs.srv import Recognize, RecognizeRequest
@@ -35,6 +35,12 @@ class HeavyMachine(unittest.TestCase):
         rospy.Subscriber("beliefs", ExistenceBeliefArray, cls.count, callback_args="beliefs", queue_size=20)
         rospy.Subscriber("map", OccupancyGrid, cls.count, callback_args="map", queue_size=2)
         rospy.Subscriber("/diagnostics", DiagnosticArray, cls.on_diag, queue_size=50)
+        cls.robot = (0.0, 0.0)
+        rospy.Subscriber("odom", Odometry, cls.on_odom, queue_size=5)
+
+    @classmethod
+    def on_odom(cls, msg):
+        cls.robot = (msg.pose.pose.position.x, msg.pose.pose.position.y)
 
     @classmethod
     def count(cls, _msg, topic):
@@ -95,7 +101,9 @@ class HeavyMachine(unittest.TestCase):
         rospy.wait_for_service("recognize", timeout=60)
         req = RecognizeRequest()
         req.target = PointStamped()
-        req.target.header.frame_id, req.target.point = self.objects[0]
+        # the detected object nearest the robot: in view of the camera, most likely
+        req.target.header.frame_id, req.target.point = min(
+            self.objects, key=lambda o: (o[1].x - self.robot[0]) ** 2 + (o[1].y - self.robot[1]) ** 2)
         res = rospy.ServiceProxy("recognize", Recognize)(req).result
         rospy.loginfo("heavy_machine: %s; recognize at (%.2f, %.2f): %s %s %s", self.seen, req.target.point.x,
                       req.target.point.y, res.status, res.best_class, res.error)
