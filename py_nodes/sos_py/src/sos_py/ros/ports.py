@@ -115,6 +115,8 @@ class RosPorts:
         except ValueError as e:         # data shorter than width x height: the last good map stays
             if self.diag:
                 self.diag.refuse("map", "bad grid", f"executive: map refused: {e}")
+            else:
+                rospy.logwarn_throttle(30, "executive: map refused: %s", e)
             return
         with self.lock:
             self._grid = g
