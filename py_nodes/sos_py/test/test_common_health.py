@@ -34,6 +34,8 @@ def image(encoding="rgb8", w=640, h=480, channels=3, itemsize=1, cut=0, step=Non
     (image(w=0, h=0), "rgb", "empty image", "empty"),
     (image("rgb8"), "depth", "depth encoding rgb8", "not 32FC1"),
     (image("32FC1", channels=1, itemsize=4, cut=4), "depth", "data shorter than height x step", "bytes"),
+    (image("bayer_grbg8", w=639, channels=1), "rgb", "size 639x480 (camera_info 640x480)", "639 x 480"),
+    (image("bayer_grbg8", channels=1, cut=1), "rgb", "data shorter than height x step", "need 307200"),
 ])
 def test_bad_images_are_refused_before_conversion_with_a_cause(msg, kind, cause, words):
     with pytest.raises(ImageError, match=words) as e:
@@ -41,6 +43,22 @@ def test_bad_images_are_refused_before_conversion_with_a_cause(msg, kind, cause,
     assert e.value.cause == cause
     with pytest.raises(ImageError):
         (rgb8 if kind == "rgb" else depth_m)(msg, CAM)
+
+
+def test_a_kinect_bayer_mosaic_is_demosaiced():
+    # openni's rgb/image_raw on a Kinect is the GRBG mosaic: rows G R G R / B G B G
+    rgb = np.zeros((480, 640, 3), np.uint8)
+    rgb[..., 0], rgb[..., 1], rgb[..., 2] = 200, 100, 30
+    raw = np.empty((480, 640), np.uint8)
+    raw[0::2, 0::2], raw[0::2, 1::2], raw[1::2, 0::2], raw[1::2, 1::2] = 100, 200, 30, 100
+    msg = SimpleNamespace(encoding="bayer_grbg8", width=640, height=480, step=640, is_bigendian=0,
+                          data=raw.tobytes())
+    out = rgb8(msg, CAM)
+    assert out.shape == (480, 640, 3) and (out[2:-2, 2:-2] == rgb[2:-2, 2:-2]).all()
+    odd = SimpleNamespace(encoding="bayer_grbg8", width=639, height=480, step=639, is_bigendian=0,
+                          data=bytes(639 * 480))
+    with pytest.raises(ImageError, match="even width and height"):
+        rgb8(odd)
 
 
 def test_good_images_convert():

@@ -10,6 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 COLOUR = {"rgb8": (3, False), "bgr8": (3, True), "rgba8": (4, False), "bgra8": (4, True)}
+# the Kinect's openni driver publishes rgb/image_raw as its sensor's mosaic: demosaiced here,
+# bilinear as image_proc's debayer (OpenCV names a pattern by its second row: GRBG -> BayerGB)
+BAYER = {"bayer_grbg8": "COLOR_BayerGB2RGB", "bayer_rggb8": "COLOR_BayerBG2RGB",
+         "bayer_bggr8": "COLOR_BayerRG2RGB", "bayer_gbrg8": "COLOR_BayerGR2RGB"}
 DEPTH = {"32FC1": (np.float32, 1.0), "16UC1": (np.uint16, 1000.0), "mono16": (np.uint16, 1000.0)}  # units per m
 
 
@@ -23,14 +27,14 @@ def check(msg, kind: str = "rgb", camera=None) -> None:
     """ImageError unless ``msg`` is a colour (``kind`` "rgb") or depth ("depth") image of the
     camera's size (when ``camera``, a PinholeCamera from camera_info, is given) whose buffer
     holds height x step bytes of at least width pixels."""
-    if kind == "rgb" and msg.encoding not in COLOUR:
-        raise ImageError(f"image encoding '{msg.encoding}' is not a colour image (rgb8, bgr8, rgba8 or "
-                         f"bgra8 expected): a grey camera would give three equal channels",
-                         f"encoding {msg.encoding or '(none)'}")
+    if kind == "rgb" and msg.encoding not in COLOUR and msg.encoding not in BAYER:
+        raise ImageError(f"image encoding '{msg.encoding}' is not a colour image (rgb8, bgr8, rgba8, "
+                         f"bgra8 or a bayer_*8 mosaic expected): a grey camera would give three "
+                         f"equal channels", f"encoding {msg.encoding or '(none)'}")
     if kind == "depth" and msg.encoding not in DEPTH:
         raise ImageError(f"depth encoding '{msg.encoding}' is not 32FC1 (m) or 16UC1 (mm)",
                          f"depth encoding {msg.encoding or '(none)'}")
-    nbytes = COLOUR[msg.encoding][0] if kind == "rgb" else np.dtype(DEPTH[msg.encoding][0]).itemsize
+    nbytes = (1 if msg.encoding in BAYER else COLOUR[msg.encoding][0]) if kind == "rgb" else np.dtype(DEPTH[msg.encoding][0]).itemsize
     if msg.height == 0 or msg.width == 0:
         raise ImageError(f"{msg.encoding} image is empty ({msg.width} x {msg.height})", "empty image")
     if camera is not None and (msg.width, msg.height) != (camera.width, camera.height):
@@ -54,9 +58,16 @@ def _rows(msg, dtype, channels: int) -> np.ndarray:
 
 
 def rgb8(msg, camera=None) -> np.ndarray:
-    """H x W x 3 uint8 RGB from a colour image; a grey (mono8) or other image is an error: the
-    floor and far detectors need colour, and three equal channels would hide that."""
+    """H x W x 3 uint8 RGB from a colour image or a Bayer mosaic (demosaiced bilinear); a grey
+    (mono8) or other image is an error: the floor and far detectors need colour, and three
+    equal channels would hide that."""
     check(msg, "rgb", camera)
+    if msg.encoding in BAYER:
+        import cv2
+        if msg.height % 2 or msg.width % 2:
+            raise ImageError(f"{msg.encoding} mosaic is {msg.width} x {msg.height}: a Bayer image has "
+                             "an even width and height", "odd-sized Bayer mosaic")
+        return cv2.cvtColor(_rows(msg, np.uint8, 1), getattr(cv2, BAYER[msg.encoding]))
     channels, bgr = COLOUR[msg.encoding]
     a = _rows(msg, np.uint8, channels)[..., :3]
     return np.ascontiguousarray(a[..., ::-1] if bgr else a)

@@ -11,7 +11,7 @@ import genpy
 import numpy as np
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
 from sos_msgs.msg import GroundTruthObject, GroundTruthObjectArray
 
 from sos_py.common.camera import PinholeCamera
@@ -58,11 +58,11 @@ def camera_info(cam: PinholeCamera, frame_id: str, t: genpy.Time, D=None) -> Cam
 
 
 _ENCODINGS = {"rgb8": (np.uint8, 3), "mono8": (np.uint8, 1), "32FC1": (np.float32, 1),
-              "32SC1": (np.int32, 1), "16UC1": (np.uint16, 1)}
+              "32SC1": (np.int32, 1), "16UC1": (np.uint16, 1), "bayer_grbg8": (np.uint8, 1)}
 
 
 def image(arr: np.ndarray, encoding: str, frame_id: str, t: genpy.Time) -> Image:
-    """sensor_msgs/Image of an HxW(xC) array (rgb8, mono8, 32FC1, 32SC1, 16UC1)."""
+    """sensor_msgs/Image of an HxW(xC) array (rgb8, mono8, 32FC1, 32SC1, 16UC1, bayer_grbg8)."""
     if encoding not in _ENCODINGS:
         raise ValueError(f"unsupported encoding {encoding!r}; one of {sorted(_ENCODINGS)}")
     dtype, ch = _ENCODINGS[encoding]
@@ -76,6 +76,42 @@ def image(arr: np.ndarray, encoding: str, frame_id: str, t: genpy.Time) -> Image
     m.encoding = encoding
     m.is_bigendian = 0
     m.step = a.shape[1] * ch * a.itemsize
+    m.data = a.tobytes()
+    return m
+
+
+def depth_mm(depth_m: np.ndarray) -> np.ndarray:
+    """Depth in m (NaN = no return) as the openni driver's 16UC1: mm, 0 = no return."""
+    z = np.nan_to_num(np.asarray(depth_m, np.float64) * 1000.0, nan=0.0, posinf=0.0, neginf=0.0)
+    return np.clip(np.rint(z), 0, 65535).astype(np.uint16)
+
+
+# depth_image_proc point_cloud_xyzrgb's layout ("xyz" padded to 16 bytes, then "rgb": 32 bytes)
+_XYZRGB32 = np.dtype({"names": ["x", "y", "z", "rgb"], "formats": ["<f4"] * 4,
+                      "offsets": [0, 4, 8, 16], "itemsize": 32})
+
+
+def xyzrgb_points(depth_m: np.ndarray, rgb: np.ndarray, cam: PinholeCamera, frame_id: str,
+                  t: genpy.Time) -> PointCloud2:
+    """The organized cloud depth_image_proc makes of rectified registered depth (m, NaN = none)
+    and rectified colour of the pinhole ``cam`` (P's intrinsics): NaN points where no depth."""
+    from sos_py.sim.sensor import organized_cloud, pack_rgb_float
+    if depth_m.shape != rgb.shape[:2] or depth_m.shape != (cam.height, cam.width):
+        raise ValueError(f"depth {depth_m.shape}, colour {rgb.shape[:2]} and camera "
+                         f"{cam.height}x{cam.width} differ")
+    xyz = organized_cloud(depth_m, cam)
+    a = np.zeros(depth_m.shape, _XYZRGB32)
+    a["x"], a["y"], a["z"] = xyz[..., 0], xyz[..., 1], xyz[..., 2]
+    a["rgb"] = pack_rgb_float(rgb)
+    m = PointCloud2()
+    m.header.stamp = t
+    m.header.frame_id = frame_id
+    m.height, m.width = depth_m.shape
+    m.fields = [PointField(n, _XYZRGB32.fields[n][1], PointField.FLOAT32, 1) for n in ("x", "y", "z", "rgb")]
+    m.is_bigendian = False
+    m.point_step = _XYZRGB32.itemsize
+    m.row_step = m.point_step * m.width
+    m.is_dense = False
     m.data = a.tobytes()
     return m
 

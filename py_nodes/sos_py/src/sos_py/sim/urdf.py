@@ -53,3 +53,24 @@ def link_transform(urdf_xml: str, root: str, link: str) -> np.ndarray:
         A[:3, 3] = j["xyz"]
         T = T @ A
     return T
+
+
+def joints(urdf_xml: str) -> list[dict]:
+    """Every joint of the description: name, type, parent, child, xyz, rpy and axis (what
+    robot_state_publisher turns into tf: fixed joints on /tf_static, the others on /tf)."""
+    try:
+        robot = ET.fromstring(urdf_xml)
+    except ET.ParseError as e:
+        raise ValueError(f"robot description is not valid XML: {e}") from None
+    out = []
+    for j in robot.findall("joint"):
+        child, parent = j.find("child"), j.find("parent")
+        if child is None or parent is None:
+            raise ValueError(f"joint '{j.get('name')}' has no parent or child link")
+        o, ax = j.find("origin"), j.find("axis")
+        out.append({"name": j.get("name"), "type": j.get("type"), "parent": parent.get("link"),
+                    "child": child.get("link"),
+                    "xyz": [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()],
+                    "rpy": [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()],
+                    "axis": [float(v) for v in (ax.get("xyz", "1 0 0") if ax is not None else "1 0 0").split()]})
+    return out
