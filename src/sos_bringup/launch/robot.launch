@@ -6,6 +6,8 @@
        yourself so that camera/rgb/image_raw, camera/depth_registered/points, odom and tf
        (odom -> base_footprint -> camera_rgb_optical_frame) exist. -->
   <arg name="drivers" default="false" doc="true: include turtlebot_bringup minimal.launch and openni_launch"/>
+  <arg name="use_sim_time" default="false" doc="true: the drivers' topics come from a bag (rosbag play --clock)"/>
+  <arg name="cloud_rate" default="5.0" doc="Hz of the depth cloud to the mapper and near recognizer (topic_tools throttle; 0: the driver's 30 Hz)"/>
   <arg name="strategy" default="full"/>
   <arg name="gui" default="false"/>
   <arg name="record" default="false"/>
@@ -15,19 +17,29 @@
   <arg name="near_model" default="" doc="empty: the catalogue's, else the built-in one"/>
   <arg name="queries" default="shampoo_bottle,cookie_pack,tool_pack" doc="far_guess scores these and every enrolled object"/>
 
-  <param name="/use_sim_time" value="false"/>
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <group if="$(arg drivers)">
     <include file="$(find turtlebot_bringup)/launch/minimal.launch"/>
+    <!-- minimal.launch's robot_state_publisher has the camera frames from the URDF: the driver
+         must not publish them too (as turtlebot_bringup's 3dsensor.launch does) -->
     <include file="$(find openni_launch)/launch/openni.launch">
       <arg name="depth_registration" value="true"/>
+      <arg name="publish_tf" value="false"/>
     </include>
   </group>
+
+  <!-- the Kinect's VGA cloud (~10 MB at 30 Hz) to the two nodes that take it, at cloud_rate:
+       the mapper inserts a cloud every 0.3 m, the near recognizer keeps distinct viewpoints -->
+  <arg name="throttled" value="$(eval cloud_rate > 0)"/>
+  <node if="$(arg throttled)" pkg="topic_tools" type="throttle" name="cloud_throttle"
+        args="messages camera/depth_registered/points $(arg cloud_rate) camera/depth_registered/points_throttled"/>
 
   <include file="$(find sos_bringup)/launch/search.launch">
     <arg name="sim" value="false"/>
     <arg name="strategy" value="$(arg strategy)"/>
     <arg name="cmd_vel" value="mobile_base/commands/velocity"/>
     <arg name="camera" value="camera"/>
+    <arg if="$(arg throttled)" name="cloud" value="camera/depth_registered/points_throttled"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>

@@ -19,6 +19,7 @@
   <arg name="map_frame" default="odom"/>
   <arg name="cmd_vel" default="cmd_vel" doc="robot: mobile_base/commands/velocity"/>
   <arg name="camera" default="camera" doc="camera namespace (Kinect driver or simulator)"/>
+  <arg name="cloud" default="$(arg camera)/depth_registered/points" doc="depth cloud of the mapper and the near recognizer (robot.launch: throttled)"/>
   <!-- Models: what ./sos demo runs (sos_py.mission.models.resolve_far/near): the catalogue's when
        objects were enrolled (./sos enroll), else the built-in ones; an explicit arg wins. A broken
        or missing catalogue model stops the launch with the file's name. -->
@@ -65,11 +66,11 @@
     <param if="$(eval near_model != '')" name="model_dir" value="$(arg near_model)"/>
     <param unless="$(eval near_model != '')" name="model_dir"
            command="python3 -m sos_py.catalogue --path near --catalogue '$(arg catalogue)'"/>
-    <remap from="camera/depth_registered/points" to="$(arg camera)/depth_registered/points"/>
+    <remap from="camera/depth_registered/points" to="$(arg cloud)"/>
   </node>
 
   <include file="$(find sos_bringup)/launch/mapping.launch">
-    <arg name="cloud" value="$(arg camera)/depth_registered/points"/>
+    <arg name="cloud" value="$(arg cloud)"/>
     <arg name="frame_id" value="$(arg map_frame)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
   </include>
