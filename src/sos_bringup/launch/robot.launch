@@ -7,7 +7,8 @@
        (odom -> base_footprint -> camera_rgb_optical_frame) exist. -->
   <arg name="drivers" default="false" doc="true: include turtlebot_bringup minimal.launch and openni_launch"/>
   <arg name="use_sim_time" default="false" doc="true: the drivers' topics come from a bag (rosbag play --clock)"/>
-  <arg name="cloud_rate" default="5.0" doc="Hz of the depth cloud to the mapper and near recognizer (topic_tools throttle; 0: the driver's 30 Hz)"/>
+  <arg name="data_skip" default="2" doc="drivers: the Kinect publishes every (data_skip + 1)-th frame: 2 = 10 Hz, the simulator's rate"/>
+  <arg name="cloud_rate" default="0" doc="Hz of the depth cloud to the mapper and near recognizer through a topic_tools throttle (0: none; README: when it pays)"/>
   <arg name="strategy" default="full"/>
   <arg name="gui" default="false"/>
   <arg name="record" default="false"/>
@@ -22,14 +23,19 @@
     <include file="$(find turtlebot_bringup)/launch/minimal.launch"/>
     <!-- minimal.launch's robot_state_publisher has the camera frames from the URDF: the driver
          must not publish them too (as turtlebot_bringup's 3dsensor.launch does) -->
+    <!-- 30 Hz triples every image and cloud the driver, its processing nodelets and our
+         nodes handle for frames 3 cm apart; the stack is tuned on 10 Hz -->
+    <param name="camera/driver/data_skip" value="$(arg data_skip)"/>
     <include file="$(find openni_launch)/launch/openni.launch">
       <arg name="depth_registration" value="true"/>
       <arg name="publish_tf" value="false"/>
     </include>
   </group>
 
-  <!-- the Kinect's VGA cloud (~10 MB at 30 Hz) to the two nodes that take it, at cloud_rate:
-       the mapper inserts a cloud every 0.3 m, the near recognizer keeps distinct viewpoints -->
+  <!-- the Kinect's VGA cloud (10 MB) to the two nodes that take it, at cloud_rate: the mapper
+       inserts a cloud every 0.3 m, the near recognizer keeps distinct viewpoints. A throttle in
+       its own process receives every cloud itself: it pays when the two nodes are on another
+       machine (the link), not beside the driver (README, robot_replay figures) -->
   <arg name="throttled" value="$(eval cloud_rate > 0)"/>
   <node if="$(arg throttled)" pkg="topic_tools" type="throttle" name="cloud_throttle"
         args="messages camera/depth_registered/points $(arg cloud_rate) camera/depth_registered/points_throttled"/>

@@ -14,6 +14,7 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("sim", None): ("sos_py.sim.cli", "render an arena: camera view at a distance and a labelled top view (PNG)"),
     ("sim", "frames"): ("sos_py.sim.frames", "RGB/depth PNGs of a short drive, ideal and realistic Kinect side by side"),
     ("sim", "capture"): ("sos_py.sim.capture", "record an enrollment capture bag of a catalogue object (circle 0.8-1.5 m, pass 5-3 m)"),
+    ("sim", "driver-bag"): ("sos_py.sim.driver_bag", "record a drive under the TurtleBot 2 + Kinect drivers' topics (for robot.launch on rosbag play)"),
     ("enroll", None): ("sos_py.enroll.cli", "enroll a new object from a capture bag: far GMM, near BoW + SVM, VOP"),
     ("sim", "kinect-stats"): ("sos_py.sim.kinect_stats", "noise, depth steps and holes of real (PCD) or simulated Kinect frames"),
     ("segment", None): ("sos_py.floor.cli", "find floor objects in FRAME1 FRAME2 and write JSON (and an overlay)"),
@@ -31,6 +32,7 @@ COMMANDS: dict[tuple[str, str | None], tuple[str, str]] = {
     ("bench", "vop"): ("sos_py.vop.bench", "recognition from VOP-chosen vs random viewpoints"),
     ("bench", "planner"): ("sos_py.plan.bench", "decision-graph planning time and plan quality vs greedy orders"),
     ("bench", "mission"): ("sos_py.mission.bench", "whole missions per strategy: path length, recovery, accuracy"),
+    ("bench", "replay"): ("sos_py.ros.replay_bench", "CPU of robot.launch's nodes over a driver bag's replay, per cloud rate"),
 }
 
 VERBS_WITH_NAME = {"train", "eval", "bench"}
