@@ -130,7 +130,7 @@ def run_one(bag: str, cloud_rate: float, play_rate: float, port: int, settle_s: 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="replay_bench", description=__doc__.split("\n\n")[0])
     ap.add_argument("--bag", default="out/robot/replay10hz.bag", help="driver bag (recorded if missing)")
-    ap.add_argument("--frames", type=int, default=40, help="frames of a recorded bag (default 40)")
+    ap.add_argument("--frames", type=int, default=100, help="frames of a recorded bag (default 100: 10 s at 10 Hz, 1.1 GB)")
     ap.add_argument("--frame-dt", type=float, default=0.1, help="s between a recorded bag's frames (default 0.1: 10 Hz)")
     ap.add_argument("--rate", type=float, default=1.0, help="rosbag play -r (default 1)")
     ap.add_argument("--cloud-rates", default="0,5", help="robot.launch cloud_rate values, Hz (0: no throttle)")
