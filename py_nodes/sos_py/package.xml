@@ -36,6 +36,7 @@
   <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-psutil</exec_depend>
   <!-- from PyPI (rosdep pip keys; catkin_ws_config/rosdep.yaml defines those rosdistro lacks) -->
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>python3-pymaxflow-pip</exec_depend>
