@@ -1,6 +1,9 @@
 """sos_msgs from the pipelines' plain data and back: the one conversion the nodes, the executive
 and the mission bag writer share, so what the robot's executive sees of a blob is exactly what
-the lockstep ports hand the mission core (``mission.model.blob_from``)."""
+the lockstep ports hand the mission core (``mission.model.blob_from``).
+
+Angles: messages carry radians (REP-103); the VOP core (``vop.cvop``, ``vop.vop``) keeps degrees,
+so the conversion happens here and nowhere else."""
 from __future__ import annotations
 
 import math
@@ -10,7 +13,7 @@ import numpy as np
 from geometry_msgs.msg import Point32
 from sensor_msgs.msg import Image, RegionOfInterest
 
-from sos_msgs.msg import ExistenceBelief, FloorObject, FloorObjectArray, QueryBelief
+from sos_msgs.msg import ExistenceBelief, FloorObject, FloorObjectArray, QueryBelief, VopGrid
 from sos_py.far.guess import FarSummary
 
 
@@ -105,6 +108,37 @@ def far_summary_of(m: ExistenceBelief) -> FarSummary | None:
             out.yaw_bins[qb.query] = np.asarray(qb.yaw_bins, float)
             out.yaw_belief[qb.query] = np.asarray(qb.yaw_belief, float)
     return out
+
+
+def vop_query_beliefs(m: ExistenceBelief, queries) -> list:
+    """The VOP core's ``QueryBelief`` (degrees) of a blob's beliefs (radians), for ``queries``."""
+    from sos_py.vop.cvop import QueryBelief as VopQueryBelief
+    return [VopQueryBelief(q.query, float(q.ep), math.degrees(q.yaw) if q.has_yaw else 0.0,
+                           np.degrees(np.asarray(q.yaw_bins, float)), np.asarray(q.yaw_belief, float))
+            for q in m.beliefs if q.query in queries]
+
+
+def vop_grid(vop) -> VopGrid:
+    """A ``vop.vop.Vop`` (angle bins in degrees) as a VopGrid (radians)."""
+    return VopGrid(object_class=vop.object_class, version=str(vop.version),
+                   angle_bin=math.radians(vop.angle_bin_deg),
+                   distance_edges_m=[float(v) for v in vop.distance_edges_m],
+                   n_angle=int(vop.n_angle), n_dist=int(vop.n_dist), p=[float(v) for v in vop.p.ravel()])
+
+
+def vop_of(m: VopGrid):
+    """The ``vop.vop.Vop`` of a VopGrid; VopError naming what is wrong (an angle bin that is not
+    n_angle bins to the circle, as one in degrees is not; p of the wrong size)."""
+    from sos_py.vop.vop import Vop, VopError
+    if m.n_angle < 1 or abs(m.n_angle * m.angle_bin - 2 * math.pi) > 1e-5 * m.n_angle:
+        raise VopError(f"VopGrid '{m.object_class}': angle_bin {m.angle_bin:g} rad is not 2 pi / n_angle "
+                       f"({m.n_angle}): the bin width must be in radians")
+    if len(m.p) != m.n_angle * m.n_dist:
+        raise VopError(f"VopGrid '{m.object_class}': {len(m.p)} values in p for {m.n_angle} x {m.n_dist} bins")
+    # float32 on the wire: the bin width from the whole number of bins
+    return Vop(object_class=m.object_class, angle_bin_deg=360.0 / m.n_angle,
+               distance_edges_m=list(m.distance_edges_m), p=np.asarray(m.p, float).reshape(m.n_angle, m.n_dist),
+               version=m.version)
 
 
 def stamp_of(seconds: float):
