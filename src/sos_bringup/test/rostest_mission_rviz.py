@@ -1,100 +1,144 @@
 #!/usr/bin/env python3
-"""rostest: rviz with rviz/mission.rviz under Xvfb shows the mission's map, CVOPs, viewpoints,
-plan and path; the screenshot must not be blank."""
-import math
+"""rostest: rviz with rviz/mission.rviz under Xvfb during a short live simulated mission. Once the
+mission is over the screenshot must show the map and the path, a camera image in the camera panel
+(not "No Image") and no display in error (the RobotModel needs robot_description and its tf).
+With ~readme_screenshot set, the picture is written there as a small PNG (the README's)."""
 import os
+import select
 import shutil
 import subprocess
+import tempfile
 import time
 import unittest
+from pathlib import Path
 
+import actionlib
 import numpy as np
+import rosgraph
 import rospy
 import rostest
-from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped
-from nav_msgs.msg import OccupancyGrid, Odometry, Path
-from tf2_ros import StaticTransformBroadcaster
-from visualization_msgs.msg import Marker, MarkerArray
+import yaml
+
+from sos_msgs.msg import FindObjectsAction, FindObjectsGoal
+from sos_py.report import rviz_shot
+from sos_py.ros.trial import Stalled, wait_result
+
+README_MAX_BYTES = 300_000
+# what rviz must have subscribed to before the mission starts (lockstep: no frame is lost)
+VIEWED = ("/floor_overlay", "/map", "/odom", "/tf", "/candidates")
 
 
-def grid(values, res=0.05, ox=-1.0, oy=-3.5):
-    g = OccupancyGrid()
-    g.header.frame_id, g.header.stamp = "odom", rospy.Time.now()
-    g.info.resolution, g.info.height, g.info.width = res, values.shape[0], values.shape[1]
-    g.info.origin.position.x, g.info.origin.position.y = ox, oy
-    g.info.origin.orientation.w = 1.0
-    g.data = values.astype(np.int8).ravel().tolist()
-    return g
+class Xvfb:
+    """An X server on a free display (Xvfb -displayfd picks it), its messages to ``log``."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def __enter__(self):
+        self.r, w = os.pipe()
+        self.proc = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "1400x900x24",
+                                      "-nolisten", "tcp"], pass_fds=(w,), stdout=self.log, stderr=self.log)
+        os.close(w)
+        line, end = b"", time.monotonic() + 30.0
+        while not line.endswith(b"\n") and time.monotonic() < end:      # "N\n", maybe in two writes
+            if select.select([self.r], [], [], 1.0)[0]:
+                chunk = os.read(self.r, 16)
+                if not chunk:
+                    break
+                line += chunk
+        if not line.strip():
+            self.__exit__()
+            raise AssertionError("Xvfb did not report a display within 30 s")
+        self.display = ":" + line.decode().strip()
+        return self
+
+    def __exit__(self, *exc):
+        self.proc.terminate()
+        self.proc.wait(10)
+        os.close(self.r)          # open until Xvfb ends: it writes the display number to it
+
+
+def rviz_subscribed(topics) -> list:
+    """The topics of ``topics`` no rviz node subscribes to yet."""
+    _, subs, _ = rosgraph.Master("/rostest_mission_rviz").getSystemState()
+    have = {t for t, nodes in subs if any(n.startswith("/rviz") for n in nodes)}
+    return [t for t in topics if t not in have]
+
+
+def settled_grab(display: str, timeout_s: float, every_s: float = 3.0) -> np.ndarray:
+    """The screen once rviz has drawn what it received: two grabs ``every_s`` apart that agree
+    (software GL on a loaded machine works off a backlog of maps and images for a while), or
+    the last grab after ``timeout_s``."""
+    from PIL import ImageGrab
+    end, last = time.monotonic() + timeout_s, None
+    while True:
+        time.sleep(every_s)
+        img = np.asarray(ImageGrab.grab(xdisplay=display).convert("RGB"))
+        if last is not None and np.array_equal(img[rviz_shot.VIEW], last[rviz_shot.VIEW]):
+            return img
+        if time.monotonic() > end:
+            rospy.logwarn("mission_rviz: the picture still changes after %.0f s", timeout_s)
+            return img
+        last = img
+
+
+def tail(log, n: int = 1500) -> str:
+    log.flush()
+    log.seek(0)
+    return log.read()[-n:]
 
 
 class MissionRviz(unittest.TestCase):
-    def test_screenshot_not_blank(self):
-        disp = ":%d" % (90 + os.getpid() % 50)
-        xvfb = subprocess.Popen(["Xvfb", disp, "-screen", "0", "1400x900x24", "-nolisten", "tcp"])
-        env = dict(os.environ, DISPLAY=disp, LIBGL_ALWAYS_SOFTWARE="1")
-        time.sleep(1.5)
-        rviz = subprocess.Popen(["rviz", "-d", rospy.get_param("~rviz_config")], env=env,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        try:
-            self._publish_scene()
-            time.sleep(12.0)
-            from PIL import ImageGrab
-            img = np.asarray(ImageGrab.grab(xdisplay=disp).convert("RGB"))
-            out = rospy.get_param("~screenshot")
-            from PIL import Image
-            Image.fromarray(img).save(out)
-            self.assertGreater(img.std(), 15.0, "the screenshot is blank")
-            # the map (free = light grey, occupied = black) covers part of the 3-D view
-            view = img[100:800, 300:1300].reshape(-1, 3)
-            colours = len(np.unique(view // 16, axis=0))
-            self.assertGreater(colours, 20, f"only {colours} colours in the 3-D view: nothing drawn")
-        finally:
-            rviz.terminate()
-            xvfb.terminate()
-            rviz.wait(10)
-            xvfb.wait(10)
+    def test_live_mission_in_rviz(self):
+        client = actionlib.SimpleActionClient("find_objects", FindObjectsAction)
+        self.assertTrue(client.wait_for_server(rospy.Duration(120)), "no find_objects action server")
+        with tempfile.NamedTemporaryFile("a+", prefix="sos_rviz_", suffix=".log") as log:
+            try:
+                img = self._run(client, log)
+            except AssertionError as e:
+                raise AssertionError(f"{e}\nXvfb and rviz said:\n{tail(log)}") from None
+            with open(rospy.get_param("~rviz_config")) as f:
+                names = rviz_shot.display_names(yaml.safe_load(f))
+            bad = rviz_shot.problems(img, names)
+            self._save(img, ok=not bad)
+            self.assertFalse(bad, "; ".join(bad) + f"\nXvfb and rviz said:\n{tail(log)}")
 
-    def _publish_scene(self):
-        self.tf = StaticTransformBroadcaster()
-        t = TransformStamped()
-        t.header.frame_id, t.child_frame_id = "odom", "base_footprint"
-        t.header.stamp = rospy.Time.now()
-        t.transform.translation.x, t.transform.rotation.w = 2.0, 1.0
-        self.tf.sendTransform(t)
-        occ = np.zeros((140, 240))
-        occ[:3, :], occ[-3:, :], occ[:, :3], occ[:, -3:] = 100, 100, 100, 100
-        occ[60:64, 100:104] = 100
-        cv = np.zeros((140, 240))
-        yy, xx = np.mgrid[:140, :240]
-        cv = np.clip(100 * np.exp(-((xx - 102) ** 2 + (yy - 62) ** 2) / 300.0), 0, 100)
-        self.pubs = [rospy.Publisher(n, ty, queue_size=1, latch=True) for n, ty in
-                     (("map", OccupancyGrid), ("cvop_map", OccupancyGrid), ("viewpoint_poses", PoseArray),
-                      ("plan_path", Path), ("candidates", MarkerArray), ("odom", Odometry))]
-        pa = PoseArray()
-        pa.header.frame_id = "odom"
-        for a in range(0, 360, 60):
-            p = Pose()
-            p.position.x = 4.1 + 0.9 * math.cos(math.radians(a))
-            p.position.y = -0.4 + 0.9 * math.sin(math.radians(a))
-            p.orientation.z, p.orientation.w = math.sin(math.radians(a + 180) / 2), math.cos(math.radians(a + 180) / 2)
-            pa.poses.append(p)
-        path = Path()
-        path.header.frame_id = "odom"
-        for x in np.linspace(0, 4, 20):
-            ps = PoseStamped()
-            ps.header.frame_id = "odom"
-            ps.pose.position.x, ps.pose.position.y, ps.pose.orientation.w = x, -0.1 * x, 1.0
-            path.poses.append(ps)
-        ma = MarkerArray()
-        m = Marker()
-        m.header.frame_id, m.ns, m.id, m.type = "odom", "ep", 1, Marker.TEXT_VIEW_FACING
-        m.pose.position.x, m.pose.position.y, m.pose.position.z, m.pose.orientation.w = 4.1, -0.4, 0.3, 1.0
-        m.scale.z, m.color.a, m.color.r, m.text = 0.3, 1.0, 1.0, "1: shampoo_bottle 0.93"
-        ma.markers.append(m)
-        od = Odometry()
-        od.header.frame_id, od.child_frame_id, od.pose.pose.orientation.w = "odom", "base_footprint", 1.0
-        for pub, msg in zip(self.pubs, (grid(occ), grid(cv), pa, path, ma, od)):
-            pub.publish(msg)
+    def _run(self, client, log) -> np.ndarray:
+        with Xvfb(log) as x:
+            rviz = subprocess.Popen(["rviz", "-d", rospy.get_param("~rviz_config")], stdout=log,
+                                    stderr=subprocess.STDOUT,
+                                    env=dict(os.environ, DISPLAY=x.display, LIBGL_ALWAYS_SOFTWARE="1"))
+            try:
+                return self._mission_shot(client, rviz, x.display)
+            finally:
+                rviz.terminate()
+                rviz.wait(20)
+
+    def _mission_shot(self, client, rviz, display) -> np.ndarray:
+        end = time.monotonic() + 90.0
+        while rviz_subscribed(VIEWED) and rviz.poll() is None and time.monotonic() < end:
+            time.sleep(0.5)
+        self.assertIsNone(rviz.poll(), f"rviz exited ({rviz.returncode})")
+        self.assertFalse(rviz_subscribed(VIEWED), "rviz did not subscribe within 90 s")
+        client.send_goal(FindObjectsGoal(queries=rospy.get_param("~queries").split(","), strategy="full",
+                                         time_budget_s=900.0))
+        try:
+            wait_result(client, rospy.get_param("~mission_timeout_s"))
+        except (Stalled, TimeoutError) as e:
+            self.fail(str(e))
+        res = client.get_result()
+        rospy.loginfo("mission_rviz: %s, found %s in %.2f m", res.message, [f.query for f in res.found],
+                      res.distance_m)
+        return settled_grab(display, rospy.get_param("~settle_s"))
+
+    def _save(self, img, ok: bool):
+        from PIL import Image
+        Image.fromarray(img).save(rospy.get_param("~screenshot"))
+        readme = rospy.get_param("~readme_screenshot", "")
+        if readme and ok:
+            n = rviz_shot.save_small_png(img, Path(readme))
+            rospy.loginfo("mission_rviz: wrote %s (%d bytes)", readme, n)
+            self.assertLess(n, README_MAX_BYTES, f"{readme} is {n} bytes")
 
 
 if __name__ == "__main__":
