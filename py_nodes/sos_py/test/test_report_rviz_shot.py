@@ -64,3 +64,12 @@ def test_display_names_follow_the_configuration():
     names = _names()
     assert names[:2] == ["Global Options", "Global Status"] and "RobotModel" in names
 
+
+
+@pytest.mark.parametrize("limit, lossless", [(10_000_000, True), (20_000, False)])
+def test_the_picture_is_lossless_when_it_fits_else_256_colours(tmp_path, limit, lossless):
+    img = _screen("live_ok")
+    n = rviz_shot.save_small_png(img, tmp_path / "s.png", limit)
+    back = np.asarray(Image.open(tmp_path / "s.png").convert("RGB"))
+    assert n == (tmp_path / "s.png").stat().st_size
+    assert np.array_equal(back, img) == lossless

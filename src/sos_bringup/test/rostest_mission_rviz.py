@@ -136,7 +136,7 @@ class MissionRviz(unittest.TestCase):
         Image.fromarray(img).save(rospy.get_param("~screenshot"))
         readme = rospy.get_param("~readme_screenshot", "")
         if readme and ok:
-            n = rviz_shot.save_small_png(img, Path(readme))
+            n = rviz_shot.save_small_png(img, Path(readme), README_MAX_BYTES)
             rospy.loginfo("mission_rviz: wrote %s (%d bytes)", readme, n)
             self.assertLess(n, README_MAX_BYTES, f"{readme} is {n} bytes")
 

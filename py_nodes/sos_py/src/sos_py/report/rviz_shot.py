@@ -35,13 +35,13 @@ def _colours(a: np.ndarray) -> int:
 
 
 def camera_problem(img: np.ndarray) -> str:
-    """Why the camera panel shows no camera image ("" when it does): rviz's "No Image" is black
-    and white only, a camera image of the arena has colour."""
-    cam = img[CAMERA].astype(int)
-    coloured = float(((cam.max(axis=2) - cam.min(axis=2)) > 30).mean())
-    if cam.std() < 10 or coloured < 0.05:
-        return (f"the camera panel shows no image (std {cam.std():.1f}, {coloured:.1%} coloured pixels, "
-                f"{_colours(cam)} colours: rviz's 'No Image')")
+    """Why the camera panel shows no camera image ("" when it does): rviz's "No Image" is black,
+    white and the grey edges of its letters (16 colours at 16 levels a channel); an image of the
+    arena, even a grey carpet, has well over a hundred."""
+    cam = img[CAMERA]
+    n = _colours(cam)
+    if cam.std() < 10 or n <= 40:
+        return f"the camera panel shows no image (std {cam.std():.1f}, {n} colours: rviz's 'No Image' has 16)"
     return ""
 
 
@@ -93,8 +93,11 @@ def problems(img: np.ndarray, names: list[str] | None = None) -> list[str]:
     return [p for p in (view_problem(img), camera_problem(img), displays_problem(img, names)) if p]
 
 
-def save_small_png(img: np.ndarray, path: Path) -> int:
-    """``img`` as a 256-colour PNG (the README's picture stays small); its size in bytes."""
+def save_small_png(img: np.ndarray, path: Path, max_bytes: int = 300_000) -> int:
+    """``img`` as a PNG of at most about ``max_bytes`` (the README's picture): lossless when it fits,
+    else in 256 colours; its size in bytes."""
     from PIL import Image
-    Image.fromarray(img).quantize(256, method=Image.Quantize.MEDIANCUT).save(path, optimize=True)
+    Image.fromarray(img).save(path, optimize=True)
+    if Path(path).stat().st_size > max_bytes:
+        Image.fromarray(img).quantize(256, method=Image.Quantize.MEDIANCUT).save(path, optimize=True)
     return Path(path).stat().st_size
