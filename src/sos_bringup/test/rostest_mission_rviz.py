@@ -24,6 +24,7 @@ from sos_py.report import rviz_shot
 from sos_py.ros.trial import Stalled, wait_result
 
 README_MAX_BYTES = 300_000
+README_LOSSLESS_BYTES = 200_000     # above it the picture is stored in 256 colours
 # what rviz must have subscribed to before the mission starts (lockstep: no frame is lost)
 VIEWED = ("/floor_overlay", "/map", "/odom", "/tf", "/candidates")
 
@@ -136,7 +137,7 @@ class MissionRviz(unittest.TestCase):
         Image.fromarray(img).save(rospy.get_param("~screenshot"))
         readme = rospy.get_param("~readme_screenshot", "")
         if readme and ok:
-            n = rviz_shot.save_small_png(img, Path(readme), README_MAX_BYTES)
+            n = rviz_shot.save_small_png(img, Path(readme), README_LOSSLESS_BYTES)
             rospy.loginfo("mission_rviz: wrote %s (%d bytes)", readme, n)
             self.assertLess(n, README_MAX_BYTES, f"{readme} is {n} bytes")
 
