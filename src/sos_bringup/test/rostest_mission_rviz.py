@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""rostest: rviz with rviz/mission.rviz under Xvfb during a short live simulated mission. Once the
-mission is over the screenshot must show the map and the path, a camera image in the camera panel
-(not "No Image") and no display in error (the RobotModel needs robot_description and its tf).
+"""rostest: rviz with rviz/mission.rviz under Xvfb during a short live simulated mission, up to its
+first find (the goal is then cancelled). The screenshot must show the map and the path, a camera
+image in the camera panel (not "No Image") and no display in error (the RobotModel needs
+robot_description and its tf).
 With ~readme_screenshot set, the picture is written there as a small PNG (the README's)."""
 import os
 import select
@@ -19,9 +20,8 @@ import rospy
 import rostest
 import yaml
 
-from sos_msgs.msg import FindObjectsAction, FindObjectsGoal
+from sos_msgs.msg import FindObjectsAction, FindObjectsGoal, FoundObject
 from sos_py.report import rviz_shot
-from sos_py.ros.trial import Stalled, wait_result
 
 README_MAX_BYTES = 300_000
 README_LOSSLESS_BYTES = 200_000     # above it the picture is stored in 256 colours
@@ -121,15 +121,21 @@ class MissionRviz(unittest.TestCase):
             time.sleep(0.5)
         self.assertIsNone(rviz.poll(), f"rviz exited ({rviz.returncode})")
         self.assertFalse(rviz_subscribed(VIEWED), "rviz did not subscribe within 90 s")
+        found = []
+        rospy.Subscriber("mission/found", FoundObject, found.append, queue_size=5)
         client.send_goal(FindObjectsGoal(queries=rospy.get_param("~queries").split(","), strategy="full",
                                          time_budget_s=900.0))
-        try:
-            wait_result(client, rospy.get_param("~mission_timeout_s"))
-        except (Stalled, TimeoutError) as e:
-            self.fail(str(e))
-        res = client.get_result()
-        rospy.loginfo("mission_rviz: %s, found %s in %.2f m", res.message, [f.query for f in res.found],
-                      res.distance_m)
+        wait_s = rospy.get_param("~mission_timeout_s")
+        end = time.monotonic() + wait_s
+        while not found and client.simple_state != actionlib.SimpleGoalState.DONE:    # the first find, or the end
+            self.assertLess(time.monotonic(), end, f"no find and no result in {wait_s:.0f} s "
+                                                   f"(simulated time {rospy.get_time():.1f} s)")
+            time.sleep(0.2)
+        if client.simple_state != actionlib.SimpleGoalState.DONE:
+            client.cancel_goal()                 # the lockstep stops with the mission: rviz settles
+            client.wait_for_result(rospy.Duration(30))
+        rospy.loginfo("mission_rviz: found %s at %.1f s simulated", [f.query for f in found], rospy.get_time())
+        self.assertTrue(found, "the mission found nothing: the picture would show no find")
         return settled_grab(display, rospy.get_param("~settle_s"))
 
     def _save(self, img, ok: bool):
