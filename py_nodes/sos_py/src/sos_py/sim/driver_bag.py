@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sos_py.sim.record_bag import URDF, Recording, _check, _start
+from sos_py.sim.record_bag import URDF, Recording, _check, add_drive_arguments
 
 TOPICS = {
     "rgb": "/camera/rgb/image_raw",
@@ -197,17 +197,8 @@ def record_driver(path, seed: int = 1, frames: int = 16, frame_dt: float = 0.5, 
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="driver_bag", description=__doc__.split("\n\n")[0])
-    ap.add_argument("out", help="bag file to write (e.g. out/robot/drive.bag)")
-    ap.add_argument("--seed", type=int, default=1, help="arena seed (default 1)")
-    ap.add_argument("--frames", type=int, default=16, help="Kinect frames (default 16)")
-    ap.add_argument("--frame-dt", type=float, default=0.5, help="s between Kinect frames (default 0.5)")
-    ap.add_argument("--rate", type=float, default=10.0, help="base topics per s: odom, tf, imu (default 10)")
-    ap.add_argument("--speed", type=float, default=0.3, help="m/s straight ahead (default 0.3)")
-    ap.add_argument("--start", type=_start, default=None, help="x,y,yaw_deg start pose (default: the arena's)")
-    ap.add_argument("--noise-seed", type=int, default=0, help="seed of image, depth and odometry noise")
+    add_drive_arguments(ap, "out/robot/drive.bag", 16, "base topics per s: odom, tf, imu")
     ap.add_argument("--no-truth", action="store_true", help="leave sim_ground_truth/* out")
-    from sos_py.sim.camera_model import add_camera_argument
-    add_camera_argument(ap)
     a = ap.parse_args(argv)
     try:
         rec = record_driver(a.out, a.seed, a.frames, a.frame_dt, a.rate, a.speed, a.start,

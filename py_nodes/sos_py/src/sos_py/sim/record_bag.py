@@ -162,19 +162,24 @@ def _start(text: str) -> tuple:
     return x, y, math.radians(yaw)
 
 
-def main(argv: list[str]) -> int:
-    ap = argparse.ArgumentParser(prog="record_bag", description=__doc__.split("\n\n")[0])
-    ap.add_argument("out", help="bag file to write (e.g. out/floor/drive.bag)")
+def add_drive_arguments(ap: argparse.ArgumentParser, out_example: str, frames: int, rate_help: str) -> None:
+    """The arguments of a recorded straight drive (this tool and ``sim.driver_bag``)."""
+    from sos_py.sim.camera_model import add_camera_argument
+    ap.add_argument("out", help=f"bag file to write (e.g. {out_example})")
     ap.add_argument("--seed", type=int, default=1, help="arena seed (default 1)")
-    ap.add_argument("--frames", type=int, default=9, help="camera frames (default 9)")
+    ap.add_argument("--frames", type=int, default=frames, help=f"camera frames (default {frames})")
     ap.add_argument("--frame-dt", type=float, default=0.5, help="s between camera frames (default 0.5)")
-    ap.add_argument("--rate", type=float, default=10.0, help="simulator steps per s: clock, odom, tf (default 10)")
+    ap.add_argument("--rate", type=float, default=10.0, help=f"{rate_help} (default 10)")
     ap.add_argument("--speed", type=float, default=0.3, help="m/s straight ahead (default 0.3)")
     ap.add_argument("--start", type=_start, default=None, help="x,y,yaw_deg start pose (default: the arena's)")
     ap.add_argument("--noise-seed", type=int, default=0, help="seed of image, depth and odometry noise")
-    ap.add_argument("--compression", choices=COMPRESSIONS, default="none")
-    from sos_py.sim.camera_model import add_camera_argument
     add_camera_argument(ap)
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(prog="record_bag", description=__doc__.split("\n\n")[0])
+    add_drive_arguments(ap, "out/floor/drive.bag", 9, "simulator steps per s: clock, odom, tf")
+    ap.add_argument("--compression", choices=COMPRESSIONS, default="none")
     a = ap.parse_args(argv)
     try:
         rec = record(a.out, a.seed, a.frames, a.frame_dt, a.rate, a.speed, a.start, a.noise_seed,
